@@ -114,6 +114,33 @@ fn poroelastic_indentation_is_undrained_then_drained() {
     // at a fixed contact width; here the width (Hertz fit) shrinks from 5.58
     // to 5.25 mm as the gel drains (VERIFICATION.md); within 4 %
     assert!((ratio - 0.6944).abs() < 0.04 * 0.6944, "F_n(inf)/F_n(0) = {ratio}");
+    // the exact limits of this geometry are the two elastic controls: the
+    // relaxation runs from the undrained one (k = 0) to the drained one.
+    // Measured: plateau ratio 0.6716 against 57.86/86.525 = 0.6687 (0.4 %,
+    // the gel having drained a little during the 0.3 s indentation)
+    let fu = history(&run_scene("contact_poro_undrained", &undrained_reduced(5), 1, &[])).last().unwrap()["F_n"];
+    let limits = fe / fu;
+    eprintln!("elastic limits of this geometry: F_drained/F_undrained = {limits:.4}");
+    assert!((ratio - limits).abs() < 0.01 * limits, "F_n(inf)/F_n(0) = {ratio} vs {limits}");
+}
+
+#[test]
+fn fast_indentation_is_undrained_hertz() {
+    // The paper's 10 mm/s indentation leaves the gel 2.7 % (R/30) to 3.5 %
+    // (R/120) wider than undrained Hertz, because a surface layer drains
+    // during the 0.3 s of loading. Indenting 100 times faster (1 m/s) removes
+    // that: measured at R/120 a +0.16 %, p0 +0.7 % (at 100 m/s: -0.02 %,
+    // +0.8 %), at R/30 a +0.2 %, p0 -0.8 %. So the deviation is drainage,
+    // not the model.
+    let s = reduced_indent();
+    let s = edit(&s, "[0.3, 3.0e-3]", "[0.003, 3.0e-3]");
+    let s = edit(&s, "until = 0.3\n", "until = 0.003\n");
+    let s = edit(&s, "until = 0.300001", "until = 0.003001");
+    let s = edit(&s, "until = 1.0e7\nsteps = 30", "until = 1.0\nsteps = 2");
+    let out = run_scene("contact_fast", &s, 1, &[]);
+    let h = history(&out);
+    let k0 = h.iter().position(|r| (r["time"] - 0.003).abs() < 1e-12).unwrap();
+    assert_hertz(&h[k0], &profile(&out, k0 + 1), 0.5, 0.015, "undrained, indentation at 1 m/s");
 }
 
 #[test]
@@ -155,13 +182,7 @@ fn contact_jacobian_matches_finite_differences() {
 #[test]
 fn undrained_control_matches_hertz_at_half_and_does_not_relax() {
     // zero permeability: the pressure is the incompressibility multiplier
-    let s = config("indent_undrained.toml");
-    let s = edit(&s, "h_min = 2.5e-4", "h_min = 1.0e-3");
-    let s = edit(&s, "fine_x = [-0.012, 0.012]", "fine_x = [-0.02, 0.02]");
-    let s = edit(&s, "fine_y = [-0.006, 0.0]", "fine_y = [-0.01, 0.0]");
-    let s = edit(&s, "growth = 1.15", "growth = 1.3");
-    let s = edit(&s, "steps = 60", "steps = 5");
-    let out = run_scene("contact_undrained", &s, 1, &[]);
+    let out = run_scene("contact_undrained", &undrained_reduced(5), 1, &[]);
     let h = history(&out);
     // measured at R/30: a +0.2 %, p0 -0.8 % from Hertz with nu = 0.5
     assert_hertz(h.last().unwrap(), &profile(&out, h.len()), 0.5, 0.03, "undrained control");
@@ -169,6 +190,16 @@ fn undrained_control_matches_hertz_at_half_and_does_not_relax() {
     for r in &h[k0..] {
         assert!((r["F_n"] - h[k0]["F_n"]).abs() < 1e-8 * h[k0]["F_n"], "F_n changed in the hold: {}", r["F_n"]);
     }
+}
+
+/// The undrained control (k = 0) at R/30 with `hold` relaxation steps.
+fn undrained_reduced(hold: usize) -> String {
+    let s = config("indent_undrained.toml");
+    let s = edit(&s, "h_min = 2.5e-4", "h_min = 1.0e-3");
+    let s = edit(&s, "fine_x = [-0.012, 0.012]", "fine_x = [-0.02, 0.02]");
+    let s = edit(&s, "fine_y = [-0.006, 0.0]", "fine_y = [-0.01, 0.0]");
+    let s = edit(&s, "growth = 1.15", "growth = 1.3");
+    edit(&s, "steps = 60", &format!("steps = {hold}"))
 }
 
 /// A small elastic indentation (fast to run many times).
