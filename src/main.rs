@@ -21,8 +21,9 @@ const USAGE: &str = "usage:
         DIR/fields.pvd (default DIR: out/<scene name>)
   plan  prints the fields, unknown counts, loading program, time steps and
         solver options a run would use, without solving
-  sweep runs a scene over a grid of depths and sliding velocities (paper
-        Fig. 3), side by side, and writes sweep.csv, peaks.csv, Fs_vs_Vs.svg
+  sweep runs a scene over a grid (variants x depths x velocities x friction
+        coefficients) with the paper's steady-sliding or relaxation program,
+        side by side, and writes sweep.csv and the figures (SVG) it names
   --force overwrites an output folder that holds an earlier run (refused
   otherwise); sweep --resume keeps the cases an earlier sweep completed.
   PETSc options (e.g. -pc_type fieldsplit -ksp_monitor -log_view) are passed
@@ -108,7 +109,7 @@ fn main() -> ExitCode {
         // the sweep only orchestrates `porocontact run` processes
         return match porocontact::sweep::run(&cli.scene, Some(output_folder(&cli)), cli.force, cli.resume) {
             Ok(out) => {
-                println!("porocontact sweep: table {}, figure {}", out.join("sweep.csv").display(), out.join("Fs_vs_Vs.svg").display());
+                println!("porocontact sweep: table {}, figures {}/*.svg", out.join("sweep.csv").display(), out.display());
                 ExitCode::SUCCESS
             }
             Err(e) => {

@@ -1,99 +1,382 @@
 //! `porocontact sweep`: many runs of one scene across a parameter grid, side
 //! by side, collected into one table and drawn as figures.
 //!
-//! The sweep implemented now is the paper's Fig. 3: steady frictionless (or
-//! frictional) sliding for several indentation depths u_n and sliding
-//! velocities V_s. Each case is the base scene with its indentation (10
-//! mm/s, as in the paper), sliding program, time stages and fine mesh band
-//! replaced; it runs as its own `porocontact run` process (one rank each,
-//! `jobs` at a time), so a failed case does not stop the others.
+//! A sweep file names a base scene and a loading program (the paper's two,
+//! Fig. 2b and 2c):
+//! - `steady`: indent u_n at 10 mm/s, then slide a `distance` at V_s with
+//!   u_n held; the result is the steady F_s (mean over the last `tail`);
+//! - `relaxation`: indent u_n at 10 mm/s, shear to u_s = `distance` at V_s,
+//!   then hold both for `hold` seconds on log-spaced steps; the results are
+//!   F_s and F_n normalised by their values at the start of their holds.
+//!
+//! The grid is variants × depths × velocities × frictions. A variant is the
+//! base scene with some keys changed (`set`, merged into the scene) or
+//! removed (`unset`): the elastic controls, a wider substrate, an
+//! impermeable top. Each case runs as its own `porocontact run` process
+//! (one rank each, `jobs` at a time), so a failed case does not stop the
+//! others, and every case is built and validated before the first one runs.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Instant;
 
 use serde::Deserialize;
 
+use crate::analytic::Hertz;
 use crate::output::svg::{Plot, Series, VLine};
 use crate::output::vtk::write_atomically;
 use crate::scene::{Scene, SceneError};
+
+/// The indentation rate of all the paper's loading programs (Sec. 2.2).
+const INDENT_RATE: f64 = 0.01;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SweepFile {
     /// The scene every case starts from (relative to the sweep file).
     base: String,
+    /// "steady" (default) or "relaxation".
+    program: Option<String>,
     /// Indentation depths u_n, m.
     depths: Vec<f64>,
     /// Sliding velocities V_s, m/s.
     velocities: Vec<f64>,
-    /// Sliding distance of each run, m.
+    /// Coulomb coefficients (default: the base scene's).
+    frictions: Option<Vec<f64>>,
+    /// Sliding distance (steady) or the shear displacement held (relaxation), m.
     distance: f64,
-    /// Time steps of the sliding stage.
+    /// Time steps of the sliding or shearing stage.
     steps: usize,
-    /// The steady F_s is the mean over the last `tail` metres of sliding.
-    tail: f64,
+    /// The first sliding step, m (the stage is then geometric, to resolve
+    /// the static-friction stage of Fig. 6b; default: uniform steps).
+    first_slide_step: Option<f64>,
+    /// steady: the steady F_s is the mean over the last `tail` metres.
+    tail: Option<f64>,
+    /// relaxation: duration of the hold, s.
+    hold: Option<f64>,
+    /// relaxation: log-spaced steps of the hold (default 40).
+    hold_steps: Option<usize>,
+    /// relaxation: the first hold step, s (default 1e-5).
+    first_hold_step: Option<f64>,
+    /// relaxation: also report F/F(0) this long after the hold began, s
+    /// (default 1e5, where the paper evaluated its plateau).
+    ratio_at: Option<f64>,
+    /// Figures to draw (default: the program's usual ones).
+    plots: Option<Vec<String>>,
     /// Runs side by side (default 2: the cores of this machine).
     jobs: Option<usize>,
+    /// Variants of the base scene (default: the base scene alone).
+    variant: Option<Vec<VariantFile>>,
 }
 
-/// One case of the grid and what came out of it.
-#[derive(Debug, Clone)]
-struct Case {
-    depth: f64,
-    velocity: f64,
-    dir: PathBuf,
-    status: String,
+#[derive(Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct VariantFile {
+    label: String,
+    /// Keys merged into the scene; a dotted key ("mesh.x") or nested tables.
+    #[serde(default)]
+    set: toml::Table,
+    /// Dotted keys removed from the scene.
+    #[serde(default)]
+    unset: Vec<String>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Program {
+    Steady { tail: f64 },
+    Relaxation { hold: f64, steps: usize, first_step: f64, ratio_at: f64 },
+}
+
+const PLOTS: [&str; 5] = ["Fs_vs_Vs", "Fs_vs_us", "profiles", "relaxation", "plateau_vs_mu"];
+
+/// A validated sweep.
+struct Sweep {
+    program: Program,
+    depths: Vec<f64>,
+    velocities: Vec<f64>,
+    frictions: Option<Vec<f64>>,
+    distance: f64,
+    steps: usize,
+    first_slide_step: Option<f64>,
+    plots: Vec<String>,
+    jobs: usize,
+    variants: Vec<VariantFile>,
+}
+
+/// What one case came out with (NaN where the program has no such value).
+#[derive(Debug, Clone, Copy)]
+struct Outcome {
+    /// steady: mean F_s, F_n, half-widths over the tail; relaxation: at the end.
     f_s: f64,
     f_n: f64,
     a_left: f64,
     a_right: f64,
+    /// relaxation: F_s at the start of the hold, F_s(end)/F_s(0), and the
+    /// time (since the hold began) at which half the change was done.
+    fs_hold: f64,
+    fs_ratio: f64,
+    fs_t_half: f64,
+    /// relaxation: the same for F_n, from the end of the indentation.
+    fn_hold: f64,
+    fn_ratio: f64,
+    fn_t_half: f64,
+    /// relaxation: F_s/F_s(0) and F_n/F_n(0) at `ratio_at` after their holds began.
+    fs_ratio_at: f64,
+    fn_ratio_at: f64,
+}
+
+impl Outcome {
+    fn none() -> Outcome {
+        let n = f64::NAN;
+        Outcome { f_s: n, f_n: n, a_left: n, a_right: n, fs_hold: n, fs_ratio: n, fs_t_half: n, fn_hold: n, fn_ratio: n, fn_t_half: n, fs_ratio_at: n, fn_ratio_at: n }
+    }
+}
+
+/// One case of the grid.
+#[derive(Debug, Clone)]
+struct Case {
+    variant: usize,
+    depth: f64,
+    velocity: f64,
+    friction: f64,
+    dir: PathBuf,
+    /// G, nu, D of the case's material (for p_c/G, Hertz and Pe_1).
+    material: [f64; 3],
+    status: String,
+    outcome: Outcome,
     wall: f64,
 }
 
-fn err(key: &str, message: String) -> SceneError {
-    SceneError { key: key.into(), message, line: None }
+impl Case {
+    fn t_indent(&self) -> f64 {
+        self.depth / INDENT_RATE
+    }
+    fn t_hold(&self, distance: f64) -> f64 {
+        self.t_indent() + distance / self.velocity
+    }
+    /// Everything that identifies the case (progress lines, errors).
+    fn full_label(&self, s: &Sweep) -> String {
+        let mut l = format!("u_n = {:.2} mm, V_s = {:.4e} mm/s", self.depth * 1e3, self.velocity * 1e3);
+        if s.frictions.is_some() {
+            l.push_str(&format!(", mu = {}", self.friction));
+        }
+        if s.variants.len() > 1 {
+            l = format!("{}: {l}", s.variants[self.variant].label);
+        }
+        l
+    }
+
+    /// What tells the case apart from the others of the sweep (legends).
+    fn label(&self, s: &Sweep) -> String {
+        let mut parts = Vec::new();
+        if s.variants.len() > 1 {
+            parts.push(s.variants[self.variant].label.clone());
+        }
+        if s.depths.len() > 1 {
+            parts.push(format!("u_n = {} mm", self.depth * 1e3));
+        }
+        if s.velocities.len() > 1 {
+            parts.push(format!("V_s = {} mm/s", self.velocity * 1e3));
+        }
+        if s.frictions.as_ref().is_some_and(|f| f.len() > 1) {
+            parts.push(format!("mu = {}", self.friction));
+        }
+        if parts.is_empty() {
+            parts.push(format!("u_n = {} mm, V_s = {} mm/s", self.depth * 1e3, self.velocity * 1e3));
+        }
+        parts.join(", ")
+    }
 }
 
-/// The scene text of one case.
-fn case_scene(base: &toml::Table, depth: f64, velocity: f64, s: &SweepFile) -> Result<String, SceneError> {
+type Error = Box<dyn std::error::Error>;
+
+fn invalid(path: &Path, key: &str, message: impl std::fmt::Display) -> Error {
+    format!("invalid sweep file {}: `{key}` {message}", path.display()).into()
+}
+
+fn validate(path: &Path, f: SweepFile) -> Result<Sweep, Error> {
+    let positive_list = |key: &str, v: &[f64], unit: &str| -> Result<(), Error> {
+        if v.is_empty() || v.iter().any(|&d| !(d > 0.0 && d.is_finite())) {
+            return Err(invalid(path, key, format!("must be a non-empty list of values > 0 ({unit}), not {v:?}")));
+        }
+        Ok(())
+    };
+    positive_list("depths", &f.depths, "m")?;
+    positive_list("velocities", &f.velocities, "m/s")?;
+    if let Some(mu) = &f.frictions {
+        if mu.is_empty() || mu.iter().any(|&m| !(m >= 0.0 && m.is_finite())) {
+            return Err(invalid(path, "frictions", format!("must be a non-empty list of values >= 0, not {mu:?}")));
+        }
+    }
+    if !(f.distance > 0.0 && f.distance.is_finite()) {
+        return Err(invalid(path, "distance", format!("must be > 0 (m), not {}", f.distance)));
+    }
+    if f.steps == 0 {
+        return Err(invalid(path, "steps", "must be >= 1, not 0"));
+    }
+    if let Some(h) = f.first_slide_step {
+        if !(h > 0.0 && h * (f.steps as f64) < f.distance) {
+            return Err(invalid(path, "first_slide_step", format!("must be in (0, distance/steps = {}) (m), not {h}", f.distance / f.steps as f64)));
+        }
+    }
+    let only = |key: &str, given: bool, program: &str| -> Result<(), Error> {
+        if given {
+            return Err(invalid(path, key, format!("does not apply to program = \"{program}\"")));
+        }
+        Ok(())
+    };
+    let program = match f.program.as_deref().unwrap_or("steady") {
+        "steady" => {
+            only("hold", f.hold.is_some(), "steady")?;
+            only("hold_steps", f.hold_steps.is_some(), "steady")?;
+            only("first_hold_step", f.first_hold_step.is_some(), "steady")?;
+            only("ratio_at", f.ratio_at.is_some(), "steady")?;
+            let tail = f.tail.ok_or_else(|| invalid(path, "tail", "is required for program = \"steady\" (m of sliding averaged for the steady F_s)"))?;
+            if !(tail > 0.0 && tail < f.distance) {
+                return Err(invalid(path, "tail", format!("must be in (0, distance = {}) (m), not {tail}", f.distance)));
+            }
+            Program::Steady { tail }
+        }
+        "relaxation" => {
+            only("tail", f.tail.is_some(), "relaxation")?;
+            let hold = f.hold.ok_or_else(|| invalid(path, "hold", "is required for program = \"relaxation\" (s)"))?;
+            if !(hold > 0.0 && hold.is_finite()) {
+                return Err(invalid(path, "hold", format!("must be > 0 (s), not {hold}")));
+            }
+            let steps = f.hold_steps.unwrap_or(40);
+            if steps == 0 {
+                return Err(invalid(path, "hold_steps", "must be >= 1, not 0"));
+            }
+            let first_step = f.first_hold_step.unwrap_or(1e-5);
+            if !(first_step > 0.0 && first_step < hold) {
+                return Err(invalid(path, "first_hold_step", format!("must be in (0, hold = {hold}) (s), not {first_step}")));
+            }
+            let ratio_at = f.ratio_at.unwrap_or(1e5).min(hold);
+            if !(ratio_at > 0.0) {
+                return Err(invalid(path, "ratio_at", format!("must be > 0 (s), not {ratio_at}")));
+            }
+            Program::Relaxation { hold, steps, first_step, ratio_at }
+        }
+        other => return Err(invalid(path, "program", format!("is \"{other}\": must be \"steady\" or \"relaxation\""))),
+    };
+    let plots = f.plots.unwrap_or_else(|| match program {
+        Program::Steady { .. } => vec!["Fs_vs_Vs".into(), "Fs_vs_us".into(), "profiles".into()],
+        Program::Relaxation { .. } => vec!["relaxation".into(), "plateau_vs_mu".into()],
+    });
+    for p in &plots {
+        if !PLOTS.contains(&p.as_str()) {
+            return Err(invalid(path, "plots", format!("has \"{p}\": allowed are {PLOTS:?}")));
+        }
+        let needs_relaxation = p == "relaxation" || p == "plateau_vs_mu";
+        if needs_relaxation != matches!(program, Program::Relaxation { .. }) && p != "Fs_vs_us" && p != "profiles" {
+            return Err(invalid(path, "plots", format!("has \"{p}\", which needs program = \"{}\"", if needs_relaxation { "relaxation" } else { "steady" })));
+        }
+    }
+    let jobs = f.jobs.unwrap_or(2);
+    if jobs == 0 {
+        return Err(invalid(path, "jobs", "must be >= 1, not 0"));
+    }
+    let variants = f.variant.unwrap_or_else(|| vec![VariantFile { label: "base".into(), set: toml::Table::new(), unset: Vec::new() }]);
+    let mut labels: Vec<&str> = variants.iter().map(|v| v.label.as_str()).collect();
+    labels.sort();
+    if labels.windows(2).any(|w| w[0] == w[1]) || labels.iter().any(|l| l.trim().is_empty()) {
+        return Err(invalid(path, "variant.label", format!("must be distinct and non-empty: {labels:?}")));
+    }
+    Ok(Sweep { program, depths: f.depths, velocities: f.velocities, frictions: f.frictions, distance: f.distance, steps: f.steps, first_slide_step: f.first_slide_step, plots, jobs, variants })
+}
+
+/// Merge `set` into `t`: tables merge key by key, anything else replaces;
+/// a key with dots ("mesh.x") addresses nested tables.
+fn merge(t: &mut toml::Table, set: &toml::Table) -> Result<(), String> {
+    for (key, value) in set {
+        let mut parts: Vec<&str> = key.split('.').collect();
+        let last = parts.pop().unwrap_or_default();
+        let mut cur = &mut *t;
+        for p in parts {
+            cur = cur.entry(p).or_insert_with(|| toml::Value::Table(toml::Table::new())).as_table_mut().ok_or_else(|| format!("`{key}`: `{p}` is not a table in the base scene"))?;
+        }
+        match (cur.get_mut(last), value) {
+            (Some(toml::Value::Table(old)), toml::Value::Table(new)) => merge(old, new)?,
+            _ => {
+                cur.insert(last.to_string(), value.clone());
+            }
+        }
+    }
+    Ok(())
+}
+
+fn remove(t: &mut toml::Table, key: &str) -> Result<(), String> {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts.pop().unwrap_or_default();
+    let mut cur = &mut *t;
+    for p in parts {
+        cur = cur.get_mut(p).and_then(|v| v.as_table_mut()).ok_or_else(|| format!("`{key}`: the base scene has no table `{p}`"))?;
+    }
+    cur.remove(last).map(|_| ()).ok_or_else(|| format!("`{key}`: the base scene has no such key"))
+}
+
+fn value<T: serde::Serialize>(v: T) -> toml::Value {
+    toml::Value::try_from(v).expect("plain numbers serialize")
+}
+
+/// The scene text of one case, and its validated scene.
+fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene), String> {
     let mut t = base.clone();
-    let t_indent = depth / 0.01; // 10 mm/s
-    let t_end = t_indent + s.distance / velocity;
-    let ind = t
-        .get_mut("indenter")
-        .and_then(|v| v.as_table_mut())
-        .ok_or_else(|| err("base", "the base scene has no [indenter]".into()))?;
+    let v = &s.variants[c.variant];
+    merge(&mut t, &v.set)?;
+    for key in &v.unset {
+        remove(&mut t, key)?;
+    }
+    let (t_indent, t_hold) = (c.t_indent(), c.t_hold(s.distance));
+    let ind = t.get_mut("indenter").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [indenter]")?;
     let radius = ind.get("radius").and_then(|v| v.as_float()).unwrap_or(0.03);
-    ind.insert("depth".into(), toml::Value::try_from(vec![[0.0, 0.0], [t_indent, depth], [1.0e9, depth]]).unwrap());
-    ind.insert("shear".into(), toml::Value::try_from(vec![[0.0, 0.0], [t_indent, 0.0], [t_end, s.distance]]).unwrap());
+    ind.insert("depth".into(), value(vec![[0.0, 0.0], [t_indent, c.depth]]));
+    ind.insert("shear".into(), value(vec![[0.0, 0.0], [t_indent, 0.0], [t_hold, s.distance]]));
+    if s.frictions.is_some() {
+        ind.insert("friction".into(), toml::Value::Float(c.friction));
+    }
     ind.remove("window");
     let left = ind.get("direction").and_then(|v| v.as_str()).unwrap_or("left") == "left";
     let x0 = ind.get("x0").and_then(|v| v.as_float()).unwrap_or(0.0);
-    let mesh = t.get_mut("mesh").and_then(|v| v.as_table_mut()).ok_or_else(|| err("base", "no [mesh]".into()))?;
+    let mesh = t.get_mut("mesh").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [mesh]")?;
     let h = mesh.get("h_min").and_then(|v| v.as_float()).unwrap_or(1e-3);
-    // the fine band follows the whole path
-    let reach = 1.5 * (2.0 * radius * depth).sqrt() + 2.0 * h;
+    // the fine band follows the whole path, with room for the contact
+    let reach = 1.5 * (2.0 * radius * c.depth).sqrt() + 2.0 * h;
     let band = if left { [x0 - s.distance - reach, x0 + reach] } else { [x0 - reach, x0 + s.distance + reach] };
-    mesh.insert("fine_x".into(), toml::Value::try_from(band).unwrap());
-    let mut stages = toml::value::Array::new();
-    for (until, steps) in [(t_indent, 6usize), (t_end, s.steps)] {
+    mesh.insert("fine_x".into(), value(band));
+    let stage = |until: f64, steps: usize| {
         let mut st = toml::Table::new();
         st.insert("until".into(), toml::Value::Float(until));
         st.insert("steps".into(), toml::Value::Integer(steps as i64));
-        stages.push(toml::Value::Table(st));
+        st
+    };
+    let mut stages = vec![stage(t_indent, 6), stage(t_hold, s.steps)];
+    if let Some(h) = s.first_slide_step {
+        stages[1].insert("spacing".into(), toml::Value::String("geometric".into()));
+        stages[1].insert("first_step".into(), toml::Value::Float(h / c.velocity));
+    }
+    if let Program::Relaxation { hold, steps, first_step, .. } = s.program {
+        let mut st = stage(t_hold + hold, steps);
+        st.insert("spacing".into(), toml::Value::String("geometric".into()));
+        st.insert("first_step".into(), toml::Value::Float(first_step));
+        stages.push(st);
     }
     let mut time = toml::Table::new();
-    time.insert("stage".into(), toml::Value::Array(stages));
+    time.insert("stage".into(), toml::Value::Array(stages.into_iter().map(toml::Value::Table).collect()));
     t.insert("time".into(), toml::Value::Table(time));
+    // fields and contact profile at the last step only (the profiles plot)
     let mut output = toml::Table::new();
     output.insert("every".into(), toml::Value::Integer(0));
     t.insert("output".into(), toml::Value::Table(output));
     t.remove("verification");
-    let text = toml::to_string(&t).map_err(|e| err("base", e.to_string()))?;
-    // validate now: a bad case is reported before anything runs
-    Scene::from_str(&text).map_err(|e| err(&format!("case u_n = {depth}, V_s = {velocity}"), e.to_string()))?;
-    Ok(text)
+    let text = toml::to_string(&t).map_err(|e| e.to_string())?;
+    // the line of a generated scene means nothing to the user: key and message
+    let scene = Scene::from_str(&text).map_err(|e| SceneError { line: None, ..e }.to_string())?;
+    if scene.indenter.is_none() {
+        return Err("the base scene has no [indenter]".into());
+    }
+    Ok((text, scene))
 }
 
 /// The wall time of a completed run of exactly this scene in `dir`, if any.
@@ -105,19 +388,105 @@ fn completed_before(dir: &Path, scene: &str) -> Option<f64> {
     run["status"].as_str()?.starts_with("completed").then(|| run["wall_seconds"].as_f64().unwrap_or(0.0))
 }
 
-fn mean_tail(out: &Path, distance: f64, tail: f64) -> Option<[f64; 4]> {
-    let text = std::fs::read_to_string(out.join("history.csv")).ok()?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next()?.split(',').collect();
-    let col = |n: &str| header.iter().position(|h| *h == n);
-    let (cu, cs, cn, cl, cr) = (col("u_s")?, col("F_s")?, col("F_n")?, col("a_left")?, col("a_right")?);
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect()).collect();
-    let tail_rows: Vec<&Vec<f64>> = rows.iter().filter(|r| r.len() == header.len() && r[cu] > distance - tail - 1e-12).collect();
-    if tail_rows.is_empty() {
-        return None;
+/// history.csv as named columns.
+struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    fn read(path: &Path) -> Option<Table> {
+        let text = std::fs::read_to_string(path).ok()?;
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next()?.split(',').map(String::from).collect();
+        let rows = lines.map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect::<Vec<f64>>()).filter(|r| r.len() == header.len()).collect();
+        Some(Table { header, rows })
     }
-    let m = |c: usize| tail_rows.iter().map(|r| r[c]).sum::<f64>() / tail_rows.len() as f64;
-    Some([m(cs), m(cn), m(cl), m(cr)])
+    fn col(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+    fn series(&self, x: &str, y: &str) -> Vec<(f64, f64)> {
+        match (self.col(x), self.col(y)) {
+            (Some(cx), Some(cy)) => self.rows.iter().map(|r| (r[cx], r[cy])).collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// The time at which `f` (samples after `t0`) has done half of its change
+/// from `f(t0)` to its last value, interpolated in log time.
+fn half_time(points: &[(f64, f64)], t0: f64, f0: f64) -> f64 {
+    let Some(&(_, f_end)) = points.last() else { return f64::NAN };
+    let target = 0.5 * (f0 + f_end);
+    let sign = (f0 - f_end).signum();
+    let mut prev = (t0, f0);
+    for &(t, f) in points.iter().filter(|p| p.0 > t0) {
+        if sign * (f - target) <= 0.0 {
+            let (ta, fa) = (prev.0 - t0, prev.1);
+            let tb = t - t0;
+            if ta <= 0.0 || fa == f {
+                return tb;
+            }
+            let w = (fa - target) / (fa - f);
+            return (ta.ln() + w * (tb.ln() - ta.ln())).exp();
+        }
+        prev = (t, f);
+    }
+    f64::NAN
+}
+
+/// `points` at time `t`, interpolated linearly between the samples around it.
+fn interpolate(points: &[(f64, f64)], t: f64) -> f64 {
+    for w in points.windows(2) {
+        let ((ta, fa), (tb, fb)) = (w[0], w[1]);
+        if t >= ta && t <= tb && tb > ta {
+            return fa + (fb - fa) * (t - ta) / (tb - ta);
+        }
+    }
+    f64::NAN
+}
+
+/// The value of `points` at time `t` (the sample nearest in time).
+fn at(points: &[(f64, f64)], t: f64) -> f64 {
+    points.iter().min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs())).map_or(f64::NAN, |p| p.1)
+}
+
+fn outcome(c: &Case, s: &Sweep) -> Outcome {
+    let mut o = Outcome::none();
+    let Some(h) = Table::read(&c.dir.join("out/history.csv")) else { return o };
+    let (Some(cu), Some(cs), Some(cn), Some(cl), Some(cr), Some(ct)) = (h.col("u_s"), h.col("F_s"), h.col("F_n"), h.col("a_left"), h.col("a_right"), h.col("time")) else {
+        return o;
+    };
+    match s.program {
+        Program::Steady { tail } => {
+            let rows: Vec<&Vec<f64>> = h.rows.iter().filter(|r| r[cu] > s.distance - tail - 1e-12).collect();
+            if !rows.is_empty() {
+                let m = |k: usize| rows.iter().map(|r| r[k]).sum::<f64>() / rows.len() as f64;
+                (o.f_s, o.f_n, o.a_left, o.a_right) = (m(cs), m(cn), m(cl), m(cr));
+            }
+        }
+        Program::Relaxation { hold, ratio_at, .. } => {
+            let t_end = c.t_hold(s.distance) + hold;
+            let last = h.rows.last().filter(|r| (r[ct] - t_end).abs() <= 1e-9 * t_end);
+            if let Some(r) = last {
+                (o.f_s, o.f_n, o.a_left, o.a_right) = (r[cs], r[cn], r[cl], r[cr]);
+                let fs = h.series("time", "F_s");
+                let fnn = h.series("time", "F_n");
+                let (th, ti) = (c.t_hold(s.distance), c.t_indent());
+                o.fs_hold = at(&fs, th);
+                o.fn_hold = at(&fnn, ti);
+                o.fs_ratio = o.f_s / o.fs_hold;
+                o.fn_ratio = o.f_n / o.fn_hold;
+                o.fs_t_half = half_time(&fs, th, o.fs_hold);
+                // F_n relaxes from the end of the indentation; its hold is
+                // the time without normal loading, shear stage included
+                o.fn_t_half = half_time(&fnn, ti, o.fn_hold);
+                o.fs_ratio_at = interpolate(&fs, th + ratio_at) / o.fs_hold;
+                o.fn_ratio_at = interpolate(&fnn, ti + ratio_at) / o.fn_hold;
+            }
+        }
+    }
+    o
 }
 
 /// The velocity of the largest F_s of one depth, refined by a parabola in
@@ -138,59 +507,63 @@ fn peak_velocity(points: &[(f64, f64)]) -> Option<f64> {
     Some((-b / (2.0 * a)).clamp(x0, x2).exp())
 }
 
+fn material_of(scene: &Scene) -> [f64; 3] {
+    let m = &scene.material;
+    [m.shear_modulus(), m.poisson_ratio(), m.diffusivity()]
+}
+
 /// Run a sweep file; returns the output folder.
 /// `force`: overwrite the cases of an earlier sweep in the same folder;
 /// `resume`: keep the cases of an earlier sweep that completed with the
 /// same scene, and run only the others.
-pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Result<PathBuf, Box<dyn std::error::Error>> {
+pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Result<PathBuf, Error> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read sweep file {}: {e}", path.display()))?;
-    let s: SweepFile = toml::from_str(&text).map_err(|e| format!("invalid sweep file {}: {}", path.display(), e.message()))?;
-    for (key, ok, allowed) in [
-        ("depths", !s.depths.is_empty() && s.depths.iter().all(|&d| d > 0.0), "a non-empty list of depths > 0 (m)"),
-        ("velocities", !s.velocities.is_empty() && s.velocities.iter().all(|&v| v > 0.0), "a non-empty list of velocities > 0 (m/s)"),
-        ("distance", s.distance > 0.0, "> 0 (m)"),
-        ("steps", s.steps > 0, ">= 1"),
-        ("tail", s.tail > 0.0 && s.tail < s.distance, "in (0, distance) (m)"),
-    ] {
-        if !ok {
-            return Err(format!("invalid sweep file {}: `{key}` must be {allowed}", path.display()).into());
-        }
-    }
-    let base_path = path.parent().unwrap_or(Path::new(".")).join(&s.base);
+    let file: SweepFile = toml::from_str(&text).map_err(|e| format!("invalid sweep file {}: {}", path.display(), e.message()))?;
+    let base_name = file.base.clone();
+    let s = validate(path, file)?;
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(&base_name);
     let base_text = std::fs::read_to_string(&base_path).map_err(|e| format!("`base`: cannot read {}: {e}", base_path.display()))?;
     let base: toml::Table = toml::from_str(&base_text).map_err(|e| format!("`base` {}: {}", base_path.display(), e.message()))?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or("sweep".into())));
+    let base_friction = base.get("indenter").and_then(|i| i.get("friction")).and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64))).unwrap_or(0.0);
+    let frictions = s.frictions.clone().unwrap_or_else(|| vec![base_friction]);
     // every case is built and validated before the first one runs
     let mut cases = Vec::new();
     let mut scenes = Vec::new();
-    for &depth in &s.depths {
-        for &velocity in &s.velocities {
-            let dir = out.join(format!("un{:.3}mm_v{:.4e}", depth * 1e3, velocity));
-            scenes.push(case_scene(&base, depth, velocity, &s)?);
-            cases.push(Case { depth, velocity, dir, status: "pending".into(), f_s: f64::NAN, f_n: f64::NAN, a_left: f64::NAN, a_right: f64::NAN, wall: 0.0 });
+    for (vi, v) in s.variants.iter().enumerate() {
+        let prefix = if s.variants.len() > 1 { format!("{}/", slug(&v.label)) } else { String::new() };
+        for &depth in &s.depths {
+            for &velocity in &s.velocities {
+                for &friction in &frictions {
+                    let mu = if s.frictions.is_some() { format!("_mu{friction}") } else { String::new() };
+                    let dir = out.join(format!("{prefix}un{:.3}mm_v{:.4e}{mu}", depth * 1e3, velocity));
+                    let mut c = Case { variant: vi, depth, velocity, friction, dir, material: [0.0; 3], status: "pending".into(), outcome: Outcome::none(), wall: 0.0 };
+                    let (text, scene) = case_scene(&base, &s, &c).map_err(|e| format!("invalid sweep file {}: case \"{}\": {e}", path.display(), c.full_label(&s)))?;
+                    c.material = material_of(&scene);
+                    scenes.push(text);
+                    cases.push(c);
+                }
+            }
         }
     }
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let exe = std::env::current_exe()?;
-    let jobs = s.jobs.unwrap_or(2).max(1);
     let start = Instant::now();
     let n = cases.len();
     let mut running: Vec<(usize, Child, Instant)> = Vec::new();
     let mut next = 0;
     let mut done = 0;
-    eprintln!("porocontact sweep: {n} runs, {jobs} at a time, in {}", out.display());
+    eprintln!("porocontact sweep: {n} runs, {} at a time, in {}", s.jobs, out.display());
     while done < n {
-        while running.len() < jobs && next < n {
+        while running.len() < s.jobs && next < n {
             if let Some(wall) = completed_before(&cases[next].dir, &scenes[next]).filter(|_| resume) {
                 let c = &mut cases[next];
                 c.status = "completed".into();
                 c.wall = wall;
-                if let Some([fs, fn_, al, ar]) = mean_tail(&c.dir.join("out"), s.distance, s.tail) {
-                    (c.f_s, c.f_n, c.a_left, c.a_right) = (fs, fn_, al, ar);
-                }
+                c.outcome = outcome(c, &s);
                 done += 1;
                 next += 1;
-                eprintln!("[{done}/{n}] u_n = {:.2} mm, V_s = {:.4e} mm/s: kept from the earlier sweep", c.depth * 1e3, c.velocity * 1e3);
+                eprintln!("[{done}/{n}] {}: kept from the earlier sweep", c.full_label(&s));
                 continue;
             }
             let c = &cases[next];
@@ -219,25 +592,19 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
                 let c = &mut cases[i];
                 c.wall = t0.elapsed().as_secs_f64();
                 c.status = if status.success() { "completed".into() } else { format!("failed (see {})", c.dir.join("log.txt").display()) };
-                if let Some([fs, fn_, al, ar]) = mean_tail(&c.dir.join("out"), s.distance, s.tail) {
-                    (c.f_s, c.f_n, c.a_left, c.a_right) = (fs, fn_, al, ar);
-                }
+                c.outcome = outcome(c, &s);
                 done += 1;
-                eprintln!(
-                    "[{done}/{n}] u_n = {:.2} mm, V_s = {:.4e} mm/s: F_s = {:.4e} N/m ({}, {:.1} s; elapsed {:.0} s)",
-                    c.depth * 1e3,
-                    c.velocity * 1e3,
-                    c.f_s,
-                    c.status,
-                    c.wall,
-                    start.elapsed().as_secs_f64()
-                );
+                let what = match s.program {
+                    Program::Steady { .. } => format!("F_s = {:.4e} N/m", c.outcome.f_s),
+                    Program::Relaxation { .. } => format!("F_s(end)/F_s(0) = {:.4}, F_n(end)/F_n(0) = {:.4}", c.outcome.fs_ratio, c.outcome.fn_ratio),
+                };
+                eprintln!("[{done}/{n}] {}: {what} ({}, {:.1} s; elapsed {:.0} s)", c.full_label(&s), c.status, c.wall, start.elapsed().as_secs_f64());
             } else {
                 k += 1;
             }
         }
     }
-    write_results(&out, &cases, &base)?;
+    write_results(&out, &cases, &s)?;
     let failed = cases.iter().filter(|c| c.status != "completed").count();
     if failed > 0 {
         return Err(format!("{failed} of {n} runs failed; the table in {} marks them", out.join("sweep.csv").display()).into());
@@ -245,24 +612,73 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
     Ok(out)
 }
 
-fn write_results(out: &Path, cases: &[Case], base: &toml::Table) -> std::io::Result<()> {
-    // diffusivity for the Peclet number Pe_1 = V a / (4 D) (paper eq. 19)
-    let m = base.get("material").and_then(|v| v.as_table());
-    let get = |k: &str| m.and_then(|t| t.get(k)).and_then(|v| v.as_float()).unwrap_or(f64::NAN);
-    let (g, nu, k, eta) = (get("shear_modulus"), get("poisson_ratio"), get("permeability"), get("fluid_viscosity"));
-    let d = k / eta * 2.0 * g * (1.0 - nu) / (1.0 - 2.0 * nu);
-    let mut csv = String::from("u_n,V_s,F_s,F_n,a_left,a_right,Pe_1,wall_seconds,status\n");
+/// A folder name for a variant label.
+fn slug(label: &str) -> String {
+    let s: String = label.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' { c.to_ascii_lowercase() } else { '_' }).collect();
+    s.split('_').filter(|p| !p.is_empty()).collect::<Vec<_>>().join("_")
+}
+
+fn write_results(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
+    let mut csv = String::from("variant,u_n,V_s,mu,F_s,F_n,a_left,a_right,Pe_1,Fs_hold,Fs_ratio,Fs_t_half,Fn_hold,Fn_ratio,Fn_t_half,Fs_ratio_at,Fn_ratio_at,wall_seconds,status\n");
     for c in cases {
-        let a = 0.5 * (c.a_left + c.a_right);
+        let o = &c.outcome;
+        // the Peclet number Pe_1 = V a / (4 D) (paper eq. 19)
+        let pe = c.velocity * 0.5 * (o.a_left + o.a_right) / (4.0 * c.material[2]);
         csv.push_str(&format!(
-            "{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.4e},{:.2},{}\n",
-            c.depth, c.velocity, c.f_s, c.f_n, c.a_left, c.a_right, c.velocity * a / (4.0 * d), c.wall, c.status
+            "{},{:.6e},{:.6e},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.4e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.2},{}\n",
+            s.variants[c.variant].label.replace(',', ";"),
+            c.depth,
+            c.velocity,
+            c.friction,
+            o.f_s,
+            o.f_n,
+            o.a_left,
+            o.a_right,
+            pe,
+            o.fs_hold,
+            o.fs_ratio,
+            o.fs_t_half,
+            o.fn_hold,
+            o.fn_ratio,
+            o.fn_t_half,
+            o.fs_ratio_at,
+            o.fn_ratio_at,
+            c.wall,
+            c.status
         ));
     }
     write_atomically(&out.join("sweep.csv"), csv.as_bytes())?;
-    let mut depths: Vec<f64> = cases.iter().map(|c| c.depth).collect();
-    depths.sort_by(f64::total_cmp);
-    depths.dedup();
+    for plot in &s.plots {
+        match plot.as_str() {
+            "Fs_vs_Vs" => plot_fs_vs_vs(out, cases, s)?,
+            "Fs_vs_us" => plot_fs_vs_us(out, cases, s)?,
+            "profiles" => plot_profiles(out, cases, s)?,
+            "relaxation" => plot_relaxation(out, cases, s)?,
+            "plateau_vs_mu" => plot_plateau(out, cases, s)?,
+            _ => unreachable!("validated"),
+        }
+    }
+    Ok(())
+}
+
+/// Cases grouped by a key, in first-seen order.
+fn groups<K: Ord + Copy>(cases: &[Case], key: impl Fn(&Case) -> K) -> BTreeMap<K, Vec<&Case>> {
+    let mut m: BTreeMap<K, Vec<&Case>> = BTreeMap::new();
+    for c in cases {
+        m.entry(key(c)).or_default().push(c);
+    }
+    m
+}
+
+/// Depth as an orderable key (micrometres).
+fn um(depth: f64) -> i64 {
+    (depth * 1e6).round() as i64
+}
+
+/// Fig. 3a: steady F_s against V_s, one curve per variant and depth, with
+/// the refined peak (dotted) and the paper's fit V_smax = 2.18/(u_n + 1.03)
+/// mm/s (dashed); peaks.csv lists both with Pe_1 at the peak.
+fn plot_fs_vs_vs(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
     let mut plot = Plot {
         title: "Steady friction force against sliding velocity".into(),
         x_label: "V_s (mm/s)".into(),
@@ -272,24 +688,159 @@ fn write_results(out: &Path, cases: &[Case], base: &toml::Table) -> std::io::Res
         vlines: Vec::new(),
         notes: vec!["dotted: peak V_smax".into(), "dashed: paper's fit".into(), "2.18/(u_n + 1.03) mm/s".into()],
     };
-    let mut peaks = String::from("u_n,V_smax,V_smax_paper_fit,Pe_1_at_peak\n");
-    for &dep in &depths {
-        let mut pts: Vec<(f64, f64, f64)> = cases.iter().filter(|c| c.depth == dep && c.f_s.is_finite()).map(|c| (c.velocity * 1e3, c.f_s, 0.5 * (c.a_left + c.a_right))).collect();
+    let mut peaks = String::from("variant,u_n,V_smax,V_smax_paper_fit,Pe_1_at_peak\n");
+    for ((vi, dep), group) in groups(cases, |c| (c.variant, um(c.depth))) {
+        let depth = dep as f64 * 1e-6;
+        let mut pts: Vec<(f64, f64, f64)> = group.iter().filter(|c| c.outcome.f_s.is_finite()).map(|c| (c.velocity * 1e3, c.outcome.f_s, 0.5 * (c.outcome.a_left + c.outcome.a_right))).collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
-        let label = format!("u_n = {:.1} mm", dep * 1e3);
-        let fit = 2.18 / (dep * 1e3 + 1.03);
+        let mut label = format!("u_n = {:.1} mm", depth * 1e3);
+        if s.variants.len() > 1 {
+            label = format!("{}, {label}", s.variants[vi].label);
+        }
+        let fit = 2.18 / (depth * 1e3 + 1.03);
         if let Some(vp) = peak_velocity(&xy) {
             let a = pts.iter().map(|p| p.2).sum::<f64>() / pts.len().max(1) as f64;
-            peaks.push_str(&format!("{dep:.6e},{vp:.6e},{fit:.6e},{:.4e}\n", vp * 1e-3 * a / (4.0 * d)));
+            let d = group[0].material[2];
+            peaks.push_str(&format!("{},{depth:.6e},{vp:.6e},{fit:.6e},{:.4e}\n", s.variants[vi].label.replace(',', ";"), vp * 1e-3 * a / (4.0 * d)));
             plot.vlines.push(VLine { x: vp, series: plot.series.len(), dashed: false });
         }
         plot.vlines.push(VLine { x: fit, series: plot.series.len(), dashed: true });
-        plot.series.push(Series { label, points: xy, dashed: false, markers: true });
+        plot.series.push(Series { label, points: xy, dashed: false, markers: true, colour: None });
     }
     write_atomically(&out.join("peaks.csv"), peaks.as_bytes())?;
-    write_atomically(&out.join("Fs_vs_Vs.svg"), plot.render().as_bytes())?;
+    write_atomically(&out.join("Fs_vs_Vs.svg"), plot.render().as_bytes())
+}
+
+/// Figs. 3c, 6 and 11a: F_s against the sliding distance u_s, one curve per case.
+fn plot_fs_vs_us(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
+    let mut plot = Plot {
+        title: "Friction force against sliding distance".into(),
+        x_label: "u_s (mm)".into(),
+        y_label: "F_s (N/m)".into(),
+        log_x: false,
+        series: Vec::new(),
+        vlines: Vec::new(),
+        notes: Vec::new(),
+    };
+    for c in cases {
+        let Some(h) = Table::read(&c.dir.join("out/history.csv")) else { continue };
+        let t_hold = c.t_hold(s.distance);
+        let (Some(ct), Some(cu), Some(cs)) = (h.col("time"), h.col("u_s"), h.col("F_s")) else { continue };
+        let pts = h.rows.iter().filter(|r| r[ct] >= c.t_indent() - 1e-12 && r[ct] <= t_hold * (1.0 + 1e-12)).map(|r| (r[cu] * 1e3, r[cs])).collect();
+        plot.series.push(Series { label: c.label(s), points: pts, dashed: false, markers: false, colour: None });
+    }
+    write_atomically(&out.join("Fs_vs_us.svg"), plot.render().as_bytes())
+}
+
+/// Figs. 4, 5 and 12: the contact pressure p_c/G against the arc angle at
+/// the last step, with plane-strain Hertz for nu = 0.28 and 0.5 (paper eq.
+/// 9-10, at the F_n of the first case) dashed.
+fn plot_profiles(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
+    let mut plot = Plot {
+        title: "Contact pressure along the interface".into(),
+        x_label: "theta (degrees; the leading edge is on the sliding side)".into(),
+        y_label: "p_c / G".into(),
+        log_x: false,
+        series: Vec::new(),
+        vlines: Vec::new(),
+        notes: vec!["dashed: Hertz (eq. 9-10) at".into(), "the first case's F_n (N/m)".into()],
+    };
+    let mut first: Option<(f64, f64, f64)> = None; // F_n, G, radius
+    for c in cases {
+        let Some(step) = last_profile(&c.dir.join("out/contact")) else { continue };
+        let Some(p) = Table::read(&step) else { continue };
+        let (Some(ca), Some(cp), Some(ct)) = (p.col("active"), p.col("contact_pressure"), p.col("theta")) else { continue };
+        let g = c.material[0];
+        let pts: Vec<(f64, f64)> = p.rows.iter().filter(|r| r[ca] > 0.5).map(|r| (r[ct].to_degrees(), r[cp] / g)).collect();
+        if first.is_none() {
+            if let Some(h) = Table::read(&c.dir.join("out/history.csv")) {
+                let radius = Scene::from_str(&std::fs::read_to_string(c.dir.join("scene.toml")).unwrap_or_default()).ok().and_then(|sc| sc.indenter.map(|i| i.radius)).unwrap_or(0.03);
+                if let Some(f) = h.series("time", "F_n").last() {
+                    first = Some((f.1, g, radius));
+                }
+            }
+        }
+        plot.series.push(Series { label: c.label(s), points: pts, dashed: false, markers: true, colour: None });
+    }
+    if let Some((f, g, radius)) = first {
+        for nu in [0.28, 0.5] {
+            let hz = Hertz { radius, shear_modulus: g, poisson: nu };
+            let (a, p0) = (hz.half_width(f), hz.peak_pressure(f));
+            let th = (a / radius).asin();
+            let pts = (0..=100).map(|k| {
+                let t = -th + 2.0 * th * k as f64 / 100.0;
+                let x = radius * t.sin();
+                (t.to_degrees(), p0 / g * (1.0 - (x / a).powi(2)).max(0.0).sqrt())
+            });
+            plot.series.push(Series { label: format!("Hertz nu={nu}, F_n={f:.1}"), points: pts.collect(), dashed: true, markers: false, colour: Some(plot.series.len()) });
+        }
+    }
+    write_atomically(&out.join("profiles.svg"), plot.render().as_bytes())
+}
+
+/// The contact profile of the highest output step in `dir`.
+fn last_profile(dir: &Path) -> Option<PathBuf> {
+    std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "csv")).max()
+}
+
+/// Figs. 7, 8 and 9a: F_s against the time since the hold began, raw and
+/// normalised by F_s(0), with F_n normalised from the end of the
+/// indentation (dashed, same colour); one pair of figures per depth.
+fn plot_relaxation(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
+    for (dep, group) in groups(cases, |c| um(c.depth)) {
+        let depth = dep as f64 * 1e-6;
+        let suffix = if s.depths.len() > 1 { format!("_un{}mm", depth * 1e3) } else { String::new() };
+        let mk = |title: String, y: &str| Plot { title, x_label: "time since the hold began (s)".into(), y_label: y.into(), log_x: true, series: Vec::new(), vlines: Vec::new(), notes: Vec::new() };
+        let mut raw = mk(format!("Shear force relaxation, u_n = {} mm", depth * 1e3), "F_s (N/m)");
+        let mut norm = mk(format!("Normalised relaxation, u_n = {} mm", depth * 1e3), "F / F(0)");
+        norm.notes.push("solid: F_s from fixing u_s".into());
+        norm.notes.push("dashed: F_n from fixing u_n".into());
+        for (k, c) in group.iter().enumerate() {
+            let Some(h) = Table::read(&c.dir.join("out/history.csv")) else { continue };
+            let (th, ti) = (c.t_hold(s.distance), c.t_indent());
+            let fs = h.series("time", "F_s");
+            let fnn = h.series("time", "F_n");
+            let label = c.label(s);
+            let since = |p: &[(f64, f64)], t0: f64, scale: f64| -> Vec<(f64, f64)> { p.iter().filter(|q| q.0 > t0 * (1.0 + 1e-12)).map(|q| (q.0 - t0, q.1 / scale)).collect() };
+            raw.series.push(Series { label: label.clone(), points: since(&fs, th, 1.0), dashed: false, markers: false, colour: Some(k) });
+            norm.series.push(Series { label: format!("F_s, {label}"), points: since(&fs, th, c.outcome.fs_hold), dashed: false, markers: false, colour: Some(k) });
+            norm.series.push(Series { label: format!("F_n, {label}"), points: since(&fnn, ti, c.outcome.fn_hold), dashed: true, markers: false, colour: Some(k) });
+        }
+        write_atomically(&out.join(format!("relaxation_Fs{suffix}.svg")), raw.render().as_bytes())?;
+        write_atomically(&out.join(format!("relaxation_normalised{suffix}.svg")), norm.render().as_bytes())?;
+    }
     Ok(())
+}
+
+/// Fig. 9b: F_s(end)/F_s(0) against mu, one curve per depth, with the
+/// normal-force plateau 1/(2 - 2 nu) dashed.
+fn plot_plateau(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
+    let mut plot = Plot {
+        title: "Shear relaxation plateau against friction coefficient".into(),
+        x_label: "mu".into(),
+        y_label: "F_s(end) / F_s(0)".into(),
+        log_x: true,
+        series: Vec::new(),
+        vlines: Vec::new(),
+        notes: Vec::new(),
+    };
+    let mut mus: Vec<f64> = cases.iter().map(|c| c.friction).filter(|&m| m > 0.0).collect();
+    mus.sort_by(f64::total_cmp);
+    for ((vi, dep), group) in groups(cases, |c| (c.variant, um(c.depth))) {
+        let mut pts: Vec<(f64, f64)> = group.iter().filter(|c| c.friction > 0.0).map(|c| (c.friction, c.outcome.fs_ratio)).collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut label = format!("u_n = {} mm", dep as f64 * 1e-3);
+        if s.variants.len() > 1 {
+            label = format!("{}, {label}", s.variants[vi].label);
+        }
+        plot.series.push(Series { label, points: pts, dashed: false, markers: true, colour: None });
+    }
+    if let (Some(&lo), Some(&hi), Some(c)) = (mus.first(), mus.last(), cases.first()) {
+        let r = 1.0 / (2.0 - 2.0 * c.material[1]);
+        plot.series.push(Series { label: format!("1/(2-2nu) = {r:.3}"), points: vec![(lo, r), (hi, r)], dashed: true, markers: false, colour: None });
+    }
+    write_atomically(&out.join("plateau_vs_mu.svg"), plot.render().as_bytes())
 }
 
 #[cfg(test)]
@@ -302,5 +853,28 @@ mod tests {
         let pts: Vec<(f64, f64)> = [0.5f64, 1.0, 3.0, 9.0].iter().map(|&v| (v, -(v.ln() - 2f64.ln()).powi(2))).collect();
         let vp = peak_velocity(&pts).unwrap();
         assert!((vp - 2.0).abs() < 1e-12, "{vp}");
+    }
+
+    #[test]
+    fn half_time_of_an_exponential() {
+        // f = exp(-t/tau) sampled on a log grid: half the change at
+        // t = tau ln 2 (to the interpolation between samples)
+        let tau = 3.0;
+        let pts: Vec<(f64, f64)> = (0..200).map(|k| 1e-3 * 1.08f64.powi(k)).map(|t| (10.0 + t, (-t / tau).exp())).collect();
+        let th = half_time(&pts, 10.0, 1.0);
+        // the end value is exp(-big) ~ 0: half is 0.5
+        assert!((th - tau * 2f64.ln()).abs() < 0.01 * tau, "{th}");
+    }
+
+    #[test]
+    fn merge_sets_nested_and_dotted_keys() {
+        let mut t: toml::Table = toml::from_str("[material]\nmodel = \"poroelastic\"\nshear_modulus = 1.0\n[mesh]\nx = [0.0, 1.0]\n").unwrap();
+        let set: toml::Table = toml::from_str("material = { model = \"elastic\" }\n\"mesh.x\" = [-2.0, 2.0]\n").unwrap();
+        merge(&mut t, &set).unwrap();
+        assert_eq!(t["material"]["model"].as_str(), Some("elastic"));
+        assert_eq!(t["material"]["shear_modulus"].as_float(), Some(1.0));
+        assert_eq!(t["mesh"]["x"].as_array().unwrap()[0].as_float(), Some(-2.0));
+        assert!(remove(&mut t, "material.shear_modulus").is_ok());
+        assert!(remove(&mut t, "material.nope").unwrap_err().contains("material.nope"));
     }
 }

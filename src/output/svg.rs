@@ -10,6 +10,9 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     pub dashed: bool,
     pub markers: bool,
+    /// Colour index (default: the series' own index), so that curves that
+    /// belong together (F_s and F_n of one run) share a colour.
+    pub colour: Option<usize>,
 }
 
 #[derive(Debug, Clone)]
@@ -34,13 +37,13 @@ pub struct VLine {
     pub dashed: bool,
 }
 
-const W: f64 = 720.0;
+const W: f64 = 780.0;
 const H: f64 = 480.0;
 const L: f64 = 80.0; // margins
-const R: f64 = 180.0;
+const R: f64 = 240.0;
 const T: f64 = 40.0;
 const B: f64 = 60.0;
-const COLOURS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"];
+const COLOURS: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"];
 
 impl Plot {
     /// The SVG document.
@@ -61,7 +64,21 @@ impl Plot {
         if y1 <= y0 {
             y1 = y0 + 1.0;
         }
-        y1 += 0.05 * (y1 - y0);
+        // round the value range out to "nice" ticks (1, 2 or 5 times 10^k)
+        let ystep = nice_step((y1 - y0) / 6.0);
+        y0 = (y0 / ystep - 1e-9).floor() * ystep;
+        y1 = (y1 / ystep + 1e-9).ceil() * ystep;
+        let mut xticks = Vec::new();
+        if !self.log_x {
+            let xstep = nice_step((x1 - x0) / 5.0);
+            x0 = (x0 / xstep - 1e-9).floor() * xstep;
+            x1 = (x1 / xstep + 1e-9).ceil() * xstep;
+            let mut x = x0;
+            while x <= x1 + 1e-9 * xstep {
+                xticks.push(if x.abs() < 1e-9 * xstep { 0.0 } else { x });
+                x += xstep;
+            }
+        }
         let sx = |x: f64| L + (fx(x) - x0) / (x1 - x0) * (W - L - R);
         let sy = |y: f64| H - B - (y - y0) / (y1 - y0) * (H - T - B);
         let mut s = String::new();
@@ -70,22 +87,24 @@ impl Plot {
         let _ = writeln!(s, r#"<text x="{}" y="24" text-anchor="middle" font-size="15">{}</text>"#, (W - R + L) / 2.0, esc(&self.title));
         // axes box and ticks
         let _ = writeln!(s, r#"<rect x="{L}" y="{T}" width="{}" height="{}" fill="none" stroke="black"/>"#, W - L - R, H - T - B);
-        for k in 0..=5 {
-            let y = y0 + (y1 - y0) * k as f64 / 5.0;
-            let _ = writeln!(s, r#"<line x1="{0}" x2="{1}" y1="{2}" y2="{2}" stroke="black"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"#, L - 5.0, L, sy(y), L - 8.0, sy(y) + 4.0, fmt(y));
+        let mut y = y0;
+        while y <= y1 + 1e-9 * ystep {
+            let _ = writeln!(s, r#"<line x1="{0}" x2="{1}" y1="{2}" y2="{2}" stroke="black"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"#, L - 5.0, L, sy(y), L - 8.0, sy(y) + 4.0, fmt(if y.abs() < 1e-9 * ystep { 0.0 } else { y }));
+            y += ystep;
         }
         if self.log_x {
+            // a label on every decade, or every other one on wide ranges
+            let every = if x1 - x0 > 7.0 { 2 } else { 1 };
             let mut d = x0.floor() as i32;
-            while (d as f64) <= x1 {
+            while (d as f64) <= x1 + 1e-9 {
                 let x = 10f64.powi(d);
-                if fx(x) >= x0 - 1e-9 {
+                if fx(x) >= x0 - 1e-9 && d.rem_euclid(every) == 0 {
                     let _ = writeln!(s, r#"<line x1="{0}" x2="{0}" y1="{1}" y2="{2}" stroke="black"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"#, sx(x), H - B, H - B + 5.0, H - B + 20.0, fmt(x));
                 }
                 d += 1;
             }
         } else {
-            for k in 0..=5 {
-                let x = x0 + (x1 - x0) * k as f64 / 5.0;
+            for &x in &xticks {
                 let _ = writeln!(s, r#"<line x1="{0}" x2="{0}" y1="{1}" y2="{2}" stroke="black"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"#, sx(x), H - B, H - B + 5.0, H - B + 20.0, fmt(x));
             }
         }
@@ -95,7 +114,7 @@ impl Plot {
             if self.log_x && v.x <= 0.0 {
                 continue;
             }
-            let c = COLOURS[v.series % COLOURS.len()];
+            let c = COLOURS[self.series.get(v.series).and_then(|s| s.colour).unwrap_or(v.series) % COLOURS.len()];
             let dash = if v.dashed { "8,4" } else { "2,3" };
             let _ = writeln!(s, r#"<line x1="{0}" x2="{0}" y1="{1}" y2="{2}" stroke="{c}" stroke-dasharray="{dash}"/>"#, sx(v.x), T, H - B);
         }
@@ -104,7 +123,7 @@ impl Plot {
             let _ = writeln!(s, r#"<text x="{}" y="{}" font-size="11">{}</text>"#, W - R + 15.0, ly, esc(note));
         }
         for (i, series) in self.series.iter().enumerate() {
-            let c = COLOURS[i % COLOURS.len()];
+            let c = COLOURS[series.colour.unwrap_or(i) % COLOURS.len()];
             let path: Vec<String> = series
                 .points
                 .iter()
@@ -125,6 +144,12 @@ impl Plot {
         s.push_str("</svg>\n");
         s
     }
+}
+
+/// 1, 2 or 5 times a power of ten, at least `raw`.
+fn nice_step(raw: f64) -> f64 {
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|&s| s >= raw * (1.0 - 1e-9)).unwrap_or(10.0 * p)
 }
 
 fn fmt(v: f64) -> String {
@@ -152,7 +177,7 @@ mod tests {
             x_label: "V".into(),
             y_label: "F <s>".into(),
             log_x: true,
-            series: vec![Series { label: "a".into(), points: vec![(0.1, 1.0), (1.0, 2.0), (10.0, 1.0)], dashed: false, markers: true }],
+            series: vec![Series { label: "a".into(), points: vec![(0.1, 1.0), (1.0, 2.0), (10.0, 1.0)], dashed: false, markers: true, colour: None }],
             vlines: vec![VLine { x: 0.5, series: 0, dashed: false }],
             notes: vec!["dotted: peak".into()],
         };
