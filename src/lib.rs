@@ -11,11 +11,14 @@
 //! - [`assembly`]: the one assembly loop and the system TS solves;
 //! - [`solver`]: PETSc option defaults and field-split wiring;
 //! - [`driver`]: the time loop; [`output`]: history, fields, run.json;
-//! - [`analytic`]: reference solutions (Terzaghi, Mandel, Hertz) for verification.
+//! - [`analytic`]: reference solutions (Terzaghi, Mandel, Hertz) for verification;
+//! - [`batch`]: many runs side by side, for [`sweep`] (parameter grids and
+//!   the paper's figures) and `study` (what accuracy costs).
 #![deny(unsafe_code)]
 
 pub mod analytic;
 pub mod assembly;
+pub mod batch;
 pub mod dofs;
 pub mod driver;
 pub mod fe;

@@ -18,12 +18,12 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::time::Instant;
 
 use serde::Deserialize;
 
 use crate::analytic::Hertz;
+use crate::batch::{check_labels, last_profile, run_all, slug, Done, Job, Table, Variant};
 use crate::output::svg::{Plot, Series, VLine};
 use crate::output::vtk::write_atomically;
 use crate::scene::{Scene, SceneError};
@@ -67,19 +67,7 @@ struct SweepFile {
     /// Runs side by side (default 2: the cores of this machine).
     jobs: Option<usize>,
     /// Variants of the base scene (default: the base scene alone).
-    variant: Option<Vec<VariantFile>>,
-}
-
-#[derive(Deserialize, Clone)]
-#[serde(deny_unknown_fields)]
-struct VariantFile {
-    label: String,
-    /// Keys merged into the scene; a dotted key ("mesh.x") or nested tables.
-    #[serde(default)]
-    set: toml::Table,
-    /// Dotted keys removed from the scene.
-    #[serde(default)]
-    unset: Vec<String>,
+    variant: Option<Vec<Variant>>,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -101,7 +89,7 @@ struct Sweep {
     first_slide_step: Option<f64>,
     plots: Vec<String>,
     jobs: usize,
-    variants: Vec<VariantFile>,
+    variants: Vec<Variant>,
 }
 
 /// What one case came out with (NaN where the program has no such value).
@@ -277,43 +265,9 @@ fn validate(path: &Path, f: SweepFile) -> Result<Sweep, Error> {
     if jobs == 0 {
         return Err(invalid(path, "jobs", "must be >= 1, not 0"));
     }
-    let variants = f.variant.unwrap_or_else(|| vec![VariantFile { label: "base".into(), set: toml::Table::new(), unset: Vec::new() }]);
-    let mut labels: Vec<&str> = variants.iter().map(|v| v.label.as_str()).collect();
-    labels.sort();
-    if labels.windows(2).any(|w| w[0] == w[1]) || labels.iter().any(|l| l.trim().is_empty()) {
-        return Err(invalid(path, "variant.label", format!("must be distinct and non-empty: {labels:?}")));
-    }
+    let variants = f.variant.unwrap_or_else(|| vec![Variant { label: "base".into(), set: toml::Table::new(), unset: Vec::new(), options: Vec::new() }]);
+    check_labels(&variants).map_err(|e| invalid(path, "variant.label", e))?;
     Ok(Sweep { program, depths: f.depths, velocities: f.velocities, frictions: f.frictions, distance: f.distance, steps: f.steps, first_slide_step: f.first_slide_step, plots, jobs, variants })
-}
-
-/// Merge `set` into `t`: tables merge key by key, anything else replaces;
-/// a key with dots ("mesh.x") addresses nested tables.
-fn merge(t: &mut toml::Table, set: &toml::Table) -> Result<(), String> {
-    for (key, value) in set {
-        let mut parts: Vec<&str> = key.split('.').collect();
-        let last = parts.pop().unwrap_or_default();
-        let mut cur = &mut *t;
-        for p in parts {
-            cur = cur.entry(p).or_insert_with(|| toml::Value::Table(toml::Table::new())).as_table_mut().ok_or_else(|| format!("`{key}`: `{p}` is not a table in the base scene"))?;
-        }
-        match (cur.get_mut(last), value) {
-            (Some(toml::Value::Table(old)), toml::Value::Table(new)) => merge(old, new)?,
-            _ => {
-                cur.insert(last.to_string(), value.clone());
-            }
-        }
-    }
-    Ok(())
-}
-
-fn remove(t: &mut toml::Table, key: &str) -> Result<(), String> {
-    let mut parts: Vec<&str> = key.split('.').collect();
-    let last = parts.pop().unwrap_or_default();
-    let mut cur = &mut *t;
-    for p in parts {
-        cur = cur.get_mut(p).and_then(|v| v.as_table_mut()).ok_or_else(|| format!("`{key}`: the base scene has no table `{p}`"))?;
-    }
-    cur.remove(last).map(|_| ()).ok_or_else(|| format!("`{key}`: the base scene has no such key"))
 }
 
 fn value<T: serde::Serialize>(v: T) -> toml::Value {
@@ -324,10 +278,7 @@ fn value<T: serde::Serialize>(v: T) -> toml::Value {
 fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene), String> {
     let mut t = base.clone();
     let v = &s.variants[c.variant];
-    merge(&mut t, &v.set)?;
-    for key in &v.unset {
-        remove(&mut t, key)?;
-    }
+    v.apply(&mut t)?;
     let (t_indent, t_hold) = (c.t_indent(), c.t_hold(s.distance));
     let ind = t.get_mut("indenter").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [indenter]")?;
     let radius = ind.get("radius").and_then(|v| v.as_float()).unwrap_or(0.03);
@@ -377,40 +328,6 @@ fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene)
         return Err("the base scene has no [indenter]".into());
     }
     Ok((text, scene))
-}
-
-/// The wall time of a completed run of exactly this scene in `dir`, if any.
-fn completed_before(dir: &Path, scene: &str) -> Option<f64> {
-    if !std::fs::read_to_string(dir.join("scene.toml")).is_ok_and(|t| t == scene) {
-        return None;
-    }
-    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("out/run.json")).ok()?).ok()?;
-    run["status"].as_str()?.starts_with("completed").then(|| run["wall_seconds"].as_f64().unwrap_or(0.0))
-}
-
-/// history.csv as named columns.
-struct Table {
-    header: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Table {
-    fn read(path: &Path) -> Option<Table> {
-        let text = std::fs::read_to_string(path).ok()?;
-        let mut lines = text.lines();
-        let header: Vec<String> = lines.next()?.split(',').map(String::from).collect();
-        let rows = lines.map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect::<Vec<f64>>()).filter(|r| r.len() == header.len()).collect();
-        Some(Table { header, rows })
-    }
-    fn col(&self, name: &str) -> Option<usize> {
-        self.header.iter().position(|h| h == name)
-    }
-    fn series(&self, x: &str, y: &str) -> Vec<(f64, f64)> {
-        match (self.col(x), self.col(y)) {
-            (Some(cx), Some(cy)) => self.rows.iter().map(|r| (r[cx], r[cy])).collect(),
-            _ => Vec::new(),
-        }
-    }
 }
 
 /// The time at which `f` (samples after `t0`) has done half of its change
@@ -547,75 +464,37 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
         }
     }
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let exe = std::env::current_exe()?;
     let start = Instant::now();
     let n = cases.len();
-    let mut running: Vec<(usize, Child, Instant)> = Vec::new();
-    let mut next = 0;
-    let mut done = 0;
     eprintln!("porocontact sweep: {n} runs, {} at a time, in {}", s.jobs, out.display());
-    while done < n {
-        while running.len() < s.jobs && next < n {
-            if let Some(wall) = completed_before(&cases[next].dir, &scenes[next]).filter(|_| resume) {
-                let c = &mut cases[next];
-                c.status = "completed".into();
-                c.wall = wall;
-                c.outcome = outcome(c, &s);
-                done += 1;
-                next += 1;
-                eprintln!("[{done}/{n}] {}: kept from the earlier sweep", c.full_label(&s));
-                continue;
-            }
-            let c = &cases[next];
-            std::fs::create_dir_all(&c.dir)?;
-            let scene_path = c.dir.join("scene.toml");
-            write_atomically(&scene_path, scenes[next].as_bytes())?;
-            let log = std::fs::File::create(c.dir.join("log.txt"))?;
-            let child = Command::new(&exe)
-                .arg("run")
-                .arg(&scene_path)
-                .arg("--out")
-                .arg(c.dir.join("out"))
-                .args((force || resume).then_some("--force"))
-                .env("OPENBLAS_NUM_THREADS", "1")
-                .stdout(Stdio::from(log.try_clone()?))
-                .stderr(Stdio::from(log))
-                .spawn()?;
-            running.push((next, child, Instant::now()));
-            next += 1;
+    let jobs: Vec<Job> = cases
+        .iter()
+        .zip(scenes)
+        .map(|(c, scene)| Job { dir: c.dir.clone(), scene, args: s.variants[c.variant].options.clone(), label: c.full_label(&s) })
+        .collect();
+    let mut finished = 0;
+    run_all(&jobs, s.jobs, force, resume, |i, d: Done| {
+        let c = &mut cases[i];
+        c.wall = d.wall;
+        c.status = if d.completed { "completed".into() } else { format!("failed (see {})", c.dir.join("log.txt").display()) };
+        c.outcome = outcome(c, &s);
+        finished += 1;
+        if d.kept {
+            eprintln!("[{finished}/{n}] {}: kept from the earlier sweep", jobs[i].label);
+            return;
         }
-        std::thread::sleep(std::time::Duration::from_millis(200));
-        let mut k = 0;
-        while k < running.len() {
-            if let Some(status) = running[k].1.try_wait()? {
-                let (i, _, t0) = running.remove(k);
-                let c = &mut cases[i];
-                c.wall = t0.elapsed().as_secs_f64();
-                c.status = if status.success() { "completed".into() } else { format!("failed (see {})", c.dir.join("log.txt").display()) };
-                c.outcome = outcome(c, &s);
-                done += 1;
-                let what = match s.program {
-                    Program::Steady { .. } => format!("F_s = {:.4e} N/m", c.outcome.f_s),
-                    Program::Relaxation { .. } => format!("F_s(end)/F_s(0) = {:.4}, F_n(end)/F_n(0) = {:.4}", c.outcome.fs_ratio, c.outcome.fn_ratio),
-                };
-                eprintln!("[{done}/{n}] {}: {what} ({}, {:.1} s; elapsed {:.0} s)", c.full_label(&s), c.status, c.wall, start.elapsed().as_secs_f64());
-            } else {
-                k += 1;
-            }
-        }
-    }
+        let what = match s.program {
+            Program::Steady { .. } => format!("F_s = {:.4e} N/m", c.outcome.f_s),
+            Program::Relaxation { .. } => format!("F_s(end)/F_s(0) = {:.4}, F_n(end)/F_n(0) = {:.4}", c.outcome.fs_ratio, c.outcome.fn_ratio),
+        };
+        eprintln!("[{finished}/{n}] {}: {what} ({}, {:.1} s; elapsed {:.0} s)", jobs[i].label, c.status, c.wall, start.elapsed().as_secs_f64());
+    })?;
     write_results(&out, &cases, &s)?;
     let failed = cases.iter().filter(|c| c.status != "completed").count();
     if failed > 0 {
         return Err(format!("{failed} of {n} runs failed; the table in {} marks them", out.join("sweep.csv").display()).into());
     }
     Ok(out)
-}
-
-/// A folder name for a variant label.
-fn slug(label: &str) -> String {
-    let s: String = label.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' { c.to_ascii_lowercase() } else { '_' }).collect();
-    s.split('_').filter(|p| !p.is_empty()).collect::<Vec<_>>().join("_")
 }
 
 fn write_results(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
@@ -779,11 +658,6 @@ fn plot_profiles(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
     write_atomically(&out.join("profiles.svg"), plot.render().as_bytes())
 }
 
-/// The contact profile of the highest output step in `dir`.
-fn last_profile(dir: &Path) -> Option<PathBuf> {
-    std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "csv")).max()
-}
-
 /// Figs. 7, 8 and 9a: F_s against the time since the hold began, raw and
 /// normalised by F_s(0), with F_n normalised from the end of the
 /// indentation (dashed, same colour); one pair of figures per depth.
@@ -864,17 +738,5 @@ mod tests {
         let th = half_time(&pts, 10.0, 1.0);
         // the end value is exp(-big) ~ 0: half is 0.5
         assert!((th - tau * 2f64.ln()).abs() < 0.01 * tau, "{th}");
-    }
-
-    #[test]
-    fn merge_sets_nested_and_dotted_keys() {
-        let mut t: toml::Table = toml::from_str("[material]\nmodel = \"poroelastic\"\nshear_modulus = 1.0\n[mesh]\nx = [0.0, 1.0]\n").unwrap();
-        let set: toml::Table = toml::from_str("material = { model = \"elastic\" }\n\"mesh.x\" = [-2.0, 2.0]\n").unwrap();
-        merge(&mut t, &set).unwrap();
-        assert_eq!(t["material"]["model"].as_str(), Some("elastic"));
-        assert_eq!(t["material"]["shear_modulus"].as_float(), Some(1.0));
-        assert_eq!(t["mesh"]["x"].as_array().unwrap()[0].as_float(), Some(-2.0));
-        assert!(remove(&mut t, "material.shear_modulus").is_ok());
-        assert!(remove(&mut t, "material.nope").unwrap_err().contains("material.nope"));
     }
 }

@@ -1,0 +1,226 @@
+//! What `sweep` and `study` share: scene variants built by editing keys of a
+//! base scene, many `porocontact run` processes side by side, and reading
+//! back the CSV tables they write.
+//!
+//! Each case runs as its own process (one rank each, `jobs` at a time), so a
+//! failed case does not stop the others and the solver's memory is returned
+//! after every case.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::Instant;
+
+use crate::output::vtk::write_atomically;
+
+/// Merge `set` into `t`: tables merge key by key, anything else replaces;
+/// a key with dots ("mesh.x") addresses nested tables.
+pub fn merge(t: &mut toml::Table, set: &toml::Table) -> Result<(), String> {
+    for (key, value) in set {
+        let mut parts: Vec<&str> = key.split('.').collect();
+        let last = parts.pop().unwrap_or_default();
+        let mut cur = &mut *t;
+        for p in parts {
+            cur = cur
+                .entry(p)
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .ok_or_else(|| format!("`{key}`: `{p}` is not a table in the base scene"))?;
+        }
+        match (cur.get_mut(last), value) {
+            (Some(toml::Value::Table(old)), toml::Value::Table(new)) => merge(old, new)?,
+            _ => {
+                cur.insert(last.to_string(), value.clone());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Remove the dotted key `key` from `t`.
+pub fn remove(t: &mut toml::Table, key: &str) -> Result<(), String> {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts.pop().unwrap_or_default();
+    let mut cur = &mut *t;
+    for p in parts {
+        cur = cur.get_mut(p).and_then(|v| v.as_table_mut()).ok_or_else(|| format!("`{key}`: the base scene has no table `{p}`"))?;
+    }
+    cur.remove(last).map(|_| ()).ok_or_else(|| format!("`{key}`: the base scene has no such key"))
+}
+
+/// A named change of the base scene: keys merged in, keys removed.
+#[derive(serde::Deserialize, Clone, Debug)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    pub label: String,
+    /// Keys merged into the scene; a dotted key ("mesh.x") or nested tables.
+    #[serde(default)]
+    pub set: toml::Table,
+    /// Dotted keys removed from the scene.
+    #[serde(default)]
+    pub unset: Vec<String>,
+    /// PETSc options for this case's run (e.g. a different linear solver).
+    #[serde(default)]
+    pub options: Vec<String>,
+}
+
+impl Variant {
+    pub fn apply(&self, t: &mut toml::Table) -> Result<(), String> {
+        merge(t, &self.set)?;
+        for key in &self.unset {
+            remove(t, key)?;
+        }
+        Ok(())
+    }
+}
+
+/// Labels must tell the variants apart (they name folders and legends).
+pub fn check_labels(variants: &[Variant]) -> Result<(), String> {
+    let mut labels: Vec<&str> = variants.iter().map(|v| v.label.as_str()).collect();
+    labels.sort();
+    if labels.windows(2).any(|w| w[0] == w[1]) || labels.iter().any(|l| l.trim().is_empty()) {
+        return Err(format!("labels must be distinct and non-empty: {labels:?}"));
+    }
+    Ok(())
+}
+
+/// A folder name for a label.
+pub fn slug(label: &str) -> String {
+    let s: String = label.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' { c.to_ascii_lowercase() } else { '_' }).collect();
+    s.split('_').filter(|p| !p.is_empty()).collect::<Vec<_>>().join("_")
+}
+
+/// One `porocontact run` to do.
+pub struct Job {
+    /// The case folder: scene.toml, log.txt and the run's out/ go here.
+    pub dir: PathBuf,
+    pub scene: String,
+    /// Extra arguments of the run (PETSc options).
+    pub args: Vec<String>,
+    /// Shown in the progress lines.
+    pub label: String,
+}
+
+/// How a job ended.
+pub struct Done {
+    pub completed: bool,
+    /// Seconds, from the run's own run.json when it was kept from before.
+    pub wall: f64,
+    pub kept: bool,
+}
+
+/// The wall time of a completed run of exactly this scene and these
+/// arguments in `dir`, if any.
+fn completed_before(job: &Job) -> Option<f64> {
+    let same_scene = std::fs::read_to_string(job.dir.join("scene.toml")).is_ok_and(|t| t == job.scene);
+    let same_args = std::fs::read_to_string(job.dir.join("args.txt")).unwrap_or_default() == job.args.join("\n");
+    if !(same_scene && same_args) {
+        return None;
+    }
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(job.dir.join("out/run.json")).ok()?).ok()?;
+    run["status"].as_str()?.starts_with("completed").then(|| run["wall_seconds"].as_f64().unwrap_or(0.0))
+}
+
+/// Run `jobs`, `parallel` at a time, calling `done(i, how)` as each ends
+/// (`resume`: keep the completed runs of an earlier batch in the same
+/// folders; `force`: let the runs overwrite earlier output).
+pub fn run_all(jobs: &[Job], parallel: usize, force: bool, resume: bool, mut done: impl FnMut(usize, Done)) -> std::io::Result<()> {
+    let exe = std::env::current_exe()?;
+    let mut running: Vec<(usize, Child, Instant)> = Vec::new();
+    let (mut next, mut finished) = (0, 0);
+    while finished < jobs.len() {
+        while running.len() < parallel.max(1) && next < jobs.len() {
+            let job = &jobs[next];
+            if let Some(wall) = completed_before(job).filter(|_| resume) {
+                done(next, Done { completed: true, wall, kept: true });
+                finished += 1;
+                next += 1;
+                continue;
+            }
+            std::fs::create_dir_all(&job.dir)?;
+            let scene_path = job.dir.join("scene.toml");
+            write_atomically(&scene_path, job.scene.as_bytes())?;
+            write_atomically(&job.dir.join("args.txt"), job.args.join("\n").as_bytes())?;
+            let log = std::fs::File::create(job.dir.join("log.txt"))?;
+            let child = Command::new(&exe)
+                .arg("run")
+                .arg(&scene_path)
+                .arg("--out")
+                .arg(job.dir.join("out"))
+                .args((force || resume).then_some("--force"))
+                .args(&job.args)
+                // one core per run: OpenBLAS's threads would fight the other runs
+                .env("OPENBLAS_NUM_THREADS", "1")
+                .stdout(Stdio::from(log.try_clone()?))
+                .stderr(Stdio::from(log))
+                .spawn()?;
+            running.push((next, child, Instant::now()));
+            next += 1;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        let mut k = 0;
+        while k < running.len() {
+            if let Some(status) = running[k].1.try_wait()? {
+                let (i, _, t0) = running.remove(k);
+                done(i, Done { completed: status.success(), wall: t0.elapsed().as_secs_f64(), kept: false });
+                finished += 1;
+            } else {
+                k += 1;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A CSV table with a header (history.csv, a contact profile).
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Option<Table> {
+        let text = std::fs::read_to_string(path).ok()?;
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next()?.split(',').map(String::from).collect();
+        let rows = lines.map(|l| l.split(',').filter_map(|v| v.parse().ok()).collect::<Vec<f64>>()).filter(|r| r.len() == header.len()).collect();
+        Some(Table { header, rows })
+    }
+    pub fn col(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+    /// (x, y) pairs of two columns (empty if either is missing).
+    pub fn series(&self, x: &str, y: &str) -> Vec<(f64, f64)> {
+        match (self.col(x), self.col(y)) {
+            (Some(cx), Some(cy)) => self.rows.iter().map(|r| (r[cx], r[cy])).collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// The contact profile of the highest output step in `dir`.
+pub fn last_profile(dir: &Path) -> Option<PathBuf> {
+    std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "csv")).max()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn merge_sets_nested_and_dotted_keys() {
+        let mut t: toml::Table = toml::from_str("[material]\nmodel = \"poroelastic\"\nshear_modulus = 1.0\n[mesh]\nx = [0.0, 1.0]\n").unwrap();
+        let set: toml::Table = toml::from_str("material = { model = \"elastic\" }\n\"mesh.x\" = [-2.0, 2.0]\n").unwrap();
+        merge(&mut t, &set).unwrap();
+        assert_eq!(t["material"]["model"].as_str(), Some("elastic"));
+        assert_eq!(t["material"]["shear_modulus"].as_float(), Some(1.0));
+        assert_eq!(t["mesh"]["x"].as_array().unwrap()[0].as_float(), Some(-2.0));
+        assert!(remove(&mut t, "material.shear_modulus").is_ok());
+        assert!(remove(&mut t, "material.nope").unwrap_err().contains("material.nope"));
+    }
+
+    #[test]
+    fn slugs_are_folder_names() {
+        assert_eq!(slug("elastic, nu = 0.28"), "elastic_nu_0.28");
+        assert_eq!(slug("R/120"), "r_120");
+    }
+}
