@@ -609,6 +609,14 @@ fn contact_summary(
     Ok(text)
 }
 
+/// Peak resident memory of this process (rank 0's, in run.json), MiB, from
+/// the kernel's high-water mark; None where /proc is not available.
+fn peak_memory_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kib: f64 = status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?.trim().trim_end_matches("kB").trim().parse().ok()?;
+    Some(kib / 1024.0)
+}
+
 struct RunJson<'a> {
     path: PathBuf,
     scene: &'a Scene,
@@ -639,6 +647,7 @@ impl RunJson<'_> {
             "solver_options_applied": options,
             "steps_completed": steps,
             "wall_seconds": wall,
+            "peak_memory_mib": peak_memory_mib(),
             "steady_state": steady,
         });
         write_atomically(&self.path, serde_json::to_string_pretty(&json)?.as_bytes())

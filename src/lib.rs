@@ -29,5 +29,6 @@ pub mod petsc;
 pub mod physics;
 pub mod scene;
 pub mod solver;
+pub mod study;
 pub mod sweep;
 pub mod verification;

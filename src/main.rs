@@ -16,6 +16,7 @@ const USAGE: &str = "usage:
   porocontact run  SCENE.toml [--out DIR] [--force] [PETSc options]
   porocontact plan SCENE.toml [PETSc options]
   porocontact sweep SWEEP.toml [--out DIR] [--force | --resume]
+  porocontact study STUDY.toml [--out DIR] [--force | --resume] [--tol TOL]
 
   run   solves the scene and writes DIR/run.json, DIR/history.csv and
         DIR/fields.pvd (default DIR: out/<scene name>)
@@ -24,8 +25,12 @@ const USAGE: &str = "usage:
   sweep runs a scene over a grid (variants x depths x velocities x friction
         coefficients) with the paper's steady-sliding or relaxation program,
         side by side, and writes sweep.csv and the figures (SVG) it names
+  study runs a scene across a ladder of settings (mesh, elements, time step,
+        solver), measures each setting's error against a reference and its
+        cost, and writes study.csv and front.svg; --tol (default 0.01) marks
+        the cheapest setting within that relative error
   --force overwrites an output folder that holds an earlier run (refused
-  otherwise); sweep --resume keeps the cases an earlier sweep completed.
+  otherwise); sweep/study --resume keeps the cases completed before.
   PETSc options (e.g. -pc_type fieldsplit -ksp_monitor -log_view) are passed
   through; they override the scene's [solver] options.";
 
@@ -35,8 +40,10 @@ struct Cli {
     out: Option<PathBuf>,
     /// Overwrite an output folder that holds an earlier run.
     force: bool,
-    /// sweep: keep the completed cases of an earlier sweep.
+    /// sweep, study: keep the completed cases of an earlier sweep or study.
     resume: bool,
+    /// study: the tolerance on the relative error.
+    tol: Option<f64>,
     petsc_args: Vec<String>,
 }
 
@@ -46,8 +53,8 @@ fn parse_cli(args: &[String]) -> Result<Cli, String> {
     if command == "-h" || command == "--help" || command == "help" {
         return Err(String::new());
     }
-    if command != "run" && command != "plan" && command != "sweep" {
-        return Err(format!("unknown command \"{command}\": must be run, plan or sweep"));
+    if !["run", "plan", "sweep", "study"].contains(&command.as_str()) {
+        return Err(format!("unknown command \"{command}\": must be run, plan, sweep or study"));
     }
     // The scene comes first; after it, --out DIR and PETSc options.
     let scene = match it.next() {
@@ -57,19 +64,26 @@ fn parse_cli(args: &[String]) -> Result<Cli, String> {
     let mut out = None;
     let mut force = false;
     let mut resume = false;
+    let mut tol = None;
     let mut petsc_args = vec![args[0].clone()];
     while let Some(a) = it.next() {
         if a == "--force" {
             force = true;
-        } else if a == "--resume" && command == "sweep" {
+        } else if a == "--resume" && (command == "sweep" || command == "study") {
             resume = true;
+        } else if a == "--tol" && command == "study" {
+            let v = it.next().ok_or("--tol needs a value")?;
+            match v.parse::<f64>() {
+                Ok(t) if t > 0.0 && t.is_finite() => tol = Some(t),
+                _ => return Err(format!("--tol {v}: must be a relative error > 0 (e.g. 0.01)")),
+            }
         } else if a == "--out" {
             out = Some(PathBuf::from(it.next().ok_or("--out needs a folder")?));
         } else {
             petsc_args.push(a.clone());
         }
     }
-    Ok(Cli { command, scene, out, force, resume, petsc_args })
+    Ok(Cli { command, scene, out, force, resume, tol, petsc_args })
 }
 
 /// --out, or out/<scene file name>.
@@ -94,7 +108,11 @@ fn main() -> ExitCode {
     // An earlier run's results are not overwritten by accident.
     if cli.command != "plan" {
         let out = output_folder(&cli);
-        let marker = if cli.command == "sweep" { "sweep.csv" } else { "run.json" };
+        let marker = match cli.command.as_str() {
+            "sweep" => "sweep.csv",
+            "study" => "study.csv",
+            _ => "run.json",
+        };
         if out.join(marker).exists() && !cli.force && !cli.resume {
             eprintln!(
                 "porocontact: the output folder {} holds an earlier {} ({}): pass --force to overwrite it, or --out another folder",
@@ -112,6 +130,15 @@ fn main() -> ExitCode {
                 println!("porocontact sweep: table {}, figures {}/*.svg", out.join("sweep.csv").display(), out.display());
                 ExitCode::SUCCESS
             }
+            Err(e) => {
+                eprintln!("porocontact: {e}");
+                ExitCode::from(1)
+            }
+        };
+    }
+    if cli.command == "study" {
+        return match porocontact::study::run(&cli.scene, Some(output_folder(&cli)), cli.force, cli.resume, cli.tol) {
+            Ok(_) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("porocontact: {e}");
                 ExitCode::from(1)

@@ -457,6 +457,8 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
                     let mut c = Case { variant: vi, depth, velocity, friction, dir, material: [0.0; 3], status: "pending".into(), outcome: Outcome::none(), wall: 0.0 };
                     let (text, scene) = case_scene(&base, &s, &c).map_err(|e| format!("invalid sweep file {}: case \"{}\": {e}", path.display(), c.full_label(&s)))?;
                     c.material = material_of(&scene);
+                    // the coefficient the case really has (a variant may set it)
+                    c.friction = scene.indenter.as_ref().map_or(friction, |i| i.friction);
                     scenes.push(text);
                     cases.push(c);
                 }
@@ -563,6 +565,7 @@ fn plot_fs_vs_vs(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         x_label: "V_s (mm/s)".into(),
         y_label: "F_s (N/m)".into(),
         log_x: true,
+        log_y: false,
         series: Vec::new(),
         vlines: Vec::new(),
         notes: vec!["dotted: peak V_smax".into(), "dashed: paper's fit".into(), "2.18/(u_n + 1.03) mm/s".into()],
@@ -598,6 +601,7 @@ fn plot_fs_vs_us(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         x_label: "u_s (mm)".into(),
         y_label: "F_s (N/m)".into(),
         log_x: false,
+        log_y: false,
         series: Vec::new(),
         vlines: Vec::new(),
         notes: Vec::new(),
@@ -621,6 +625,7 @@ fn plot_profiles(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         x_label: "theta (degrees; the leading edge is on the sliding side)".into(),
         y_label: "p_c / G".into(),
         log_x: false,
+        log_y: false,
         series: Vec::new(),
         vlines: Vec::new(),
         notes: vec!["dashed: Hertz (eq. 9-10) at".into(), "the first case's F_n (N/m)".into()],
@@ -665,7 +670,7 @@ fn plot_relaxation(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()>
     for (dep, group) in groups(cases, |c| um(c.depth)) {
         let depth = dep as f64 * 1e-6;
         let suffix = if s.depths.len() > 1 { format!("_un{}mm", depth * 1e3) } else { String::new() };
-        let mk = |title: String, y: &str| Plot { title, x_label: "time since the hold began (s)".into(), y_label: y.into(), log_x: true, series: Vec::new(), vlines: Vec::new(), notes: Vec::new() };
+        let mk = |title: String, y: &str| Plot { title, x_label: "time since the hold began (s)".into(), y_label: y.into(), log_x: true, log_y: false, series: Vec::new(), vlines: Vec::new(), notes: Vec::new() };
         let mut raw = mk(format!("Shear force relaxation, u_n = {} mm", depth * 1e3), "F_s (N/m)");
         let mut norm = mk(format!("Normalised relaxation, u_n = {} mm", depth * 1e3), "F / F(0)");
         norm.notes.push("solid: F_s from fixing u_s".into());
@@ -695,6 +700,7 @@ fn plot_plateau(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         x_label: "mu".into(),
         y_label: "F_s(end) / F_s(0)".into(),
         log_x: true,
+        log_y: false,
         series: Vec::new(),
         vlines: Vec::new(),
         notes: Vec::new(),

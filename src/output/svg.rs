@@ -21,6 +21,8 @@ pub struct Plot {
     pub x_label: String,
     pub y_label: String,
     pub log_x: bool,
+    /// Log y axis (values <= 0 are left out).
+    pub log_y: bool,
     pub series: Vec<Series>,
     /// Vertical marker lines, in a series' colour.
     pub vlines: Vec<VLine>,
@@ -49,13 +51,18 @@ impl Plot {
     /// The SVG document.
     pub fn render(&self) -> String {
         let fx = |x: f64| if self.log_x { x.log10() } else { x };
-        let pts = self.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite() && (!self.log_x || p.0 > 0.0));
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64, f64::NEG_INFINITY);
-        for p in pts {
+        let fy = |y: f64| if self.log_y { y.log10() } else { y };
+        let visible = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite() && (!self.log_x || p.0 > 0.0) && (!self.log_y || p.1 > 0.0);
+        // a linear y axis includes zero; a log one spans the data's decades
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, if self.log_y { f64::INFINITY } else { 0.0f64 }, f64::NEG_INFINITY);
+        for p in self.series.iter().flat_map(|s| s.points.iter()).filter(visible) {
             x0 = x0.min(fx(p.0));
             x1 = x1.max(fx(p.0));
-            y0 = y0.min(p.1);
-            y1 = y1.max(p.1);
+            y0 = y0.min(fy(p.1));
+            y1 = y1.max(fy(p.1));
+        }
+        if !y0.is_finite() {
+            y0 = 0.0;
         }
         if !x0.is_finite() || x1 <= x0 {
             x0 = 0.0;
@@ -65,7 +72,7 @@ impl Plot {
             y1 = y0 + 1.0;
         }
         // round the value range out to "nice" ticks (1, 2 or 5 times 10^k)
-        let ystep = nice_step((y1 - y0) / 6.0);
+        let ystep = if self.log_y { 1.0 } else { nice_step((y1 - y0) / 6.0) };
         y0 = (y0 / ystep - 1e-9).floor() * ystep;
         y1 = (y1 / ystep + 1e-9).ceil() * ystep;
         let mut xticks = Vec::new();
@@ -80,7 +87,7 @@ impl Plot {
             }
         }
         let sx = |x: f64| L + (fx(x) - x0) / (x1 - x0) * (W - L - R);
-        let sy = |y: f64| H - B - (y - y0) / (y1 - y0) * (H - T - B);
+        let sy = |y: f64| H - B - (fy(y) - y0) / (y1 - y0) * (H - T - B);
         let mut s = String::new();
         let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="13">"#);
         let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
@@ -89,7 +96,7 @@ impl Plot {
         let _ = writeln!(s, r#"<rect x="{L}" y="{T}" width="{}" height="{}" fill="none" stroke="black"/>"#, W - L - R, H - T - B);
         let mut y = y0;
         while y <= y1 + 1e-9 * ystep {
-            let _ = writeln!(s, r#"<line x1="{0}" x2="{1}" y1="{2}" y2="{2}" stroke="black"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"#, L - 5.0, L, sy(y), L - 8.0, sy(y) + 4.0, fmt(if y.abs() < 1e-9 * ystep { 0.0 } else { y }));
+            let _ = writeln!(s, r#"<line x1="{0}" x2="{1}" y1="{2}" y2="{2}" stroke="black"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"#, L - 5.0, L, sy(if self.log_y { 10f64.powf(y) } else { y }), L - 8.0, sy(if self.log_y { 10f64.powf(y) } else { y }) + 4.0, fmt(if self.log_y { 10f64.powf(y) } else if y.abs() < 1e-9 * ystep { 0.0 } else { y }));
             y += ystep;
         }
         if self.log_x {
@@ -127,7 +134,7 @@ impl Plot {
             let path: Vec<String> = series
                 .points
                 .iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite() && (!self.log_x || p.0 > 0.0))
+                .filter(visible)
                 .map(|p| format!("{:.2},{:.2}", sx(p.0), sy(p.1)))
                 .collect();
             let dash = if series.dashed { r#" stroke-dasharray="6,4""# } else { "" };
@@ -177,6 +184,7 @@ mod tests {
             x_label: "V".into(),
             y_label: "F <s>".into(),
             log_x: true,
+            log_y: false,
             series: vec![Series { label: "a".into(), points: vec![(0.1, 1.0), (1.0, 2.0), (10.0, 1.0)], dashed: false, markers: true, colour: None }],
             vlines: vec![VLine { x: 0.5, series: 0, dashed: false }],
             notes: vec!["dotted: peak".into()],

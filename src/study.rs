@@ -1,0 +1,390 @@
+//! `porocontact study`: what accuracy costs. One scene runs across a ladder
+//! of settings (mesh size, element pair, time step, linear solver); each
+//! setting's key outputs are compared with a reference (the finest setting,
+//! or a Richardson extrapolation of the three finest), and set against its
+//! cost (wall time, unknowns, Newton and linear iterations, peak memory).
+//!
+//! The table (`study.csv`) and the cost-accuracy front (`front.svg`, error
+//! against wall time) go into the output folder, and the cheapest setting
+//! that meets a tolerance (`--tol`) is marked for each output.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::batch::{check_labels, last_profile, run_all, slug, Job, Table, Variant};
+use crate::output::svg::{Plot, Series};
+use crate::output::vtk::write_atomically;
+use crate::scene::{Scene, SceneError};
+
+type Error = Box<dyn std::error::Error>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    /// The scene every setting starts from (relative to the study file).
+    base: String,
+    /// How the outputs are taken from a run: "last" (the last step),
+    /// "steady" (mean over the last `tail` m of sliding) or "at" (the step
+    /// nearest to time `at`).
+    measure: String,
+    tail: Option<f64>,
+    at: Option<f64>,
+    /// The key outputs: history columns, "p_max" (the peak contact pressure
+    /// of the last profile), or "t_half:COLUMN" (when COLUMN has done half
+    /// of its change since time `hold_start`).
+    outputs: Vec<String>,
+    hold_start: Option<f64>,
+    /// "richardson" (from the three settings with the smallest `h`) or the
+    /// label of the setting taken as exact.
+    reference: String,
+    /// Default tolerance on the relative error (the command line's `--tol`
+    /// overrides it).
+    tol: Option<f64>,
+    /// Runs side by side (default 1: timings are cleanest alone).
+    jobs: Option<usize>,
+    setting: Vec<Setting>,
+}
+
+#[derive(Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct Setting {
+    #[serde(flatten)]
+    variant: Variant,
+    /// The refinement parameter of the ladder (element size or time step),
+    /// for the Richardson extrapolation.
+    h: Option<f64>,
+}
+
+#[derive(Clone, Copy)]
+enum Measure {
+    Last,
+    Steady(f64),
+    At(f64),
+}
+
+/// What a setting produced and what it cost.
+#[derive(Clone, Debug)]
+struct Row {
+    label: String,
+    h: Option<f64>,
+    values: Vec<f64>,
+    unknowns: f64,
+    newton: f64,
+    linear: f64,
+    wall: f64,
+    memory: f64,
+    status: String,
+}
+
+fn invalid(path: &Path, key: &str, m: impl std::fmt::Display) -> Error {
+    format!("invalid study file {}: `{key}` {m}", path.display()).into()
+}
+
+/// Half-change time of `points` after `t0` (linear in log time between samples).
+fn half_time(points: &[(f64, f64)], t0: f64) -> f64 {
+    let Some(start) = points.iter().filter(|p| p.0 <= t0 * (1.0 + 1e-12)).next_back() else { return f64::NAN };
+    let Some(&(_, f_end)) = points.last() else { return f64::NAN };
+    let target = 0.5 * (start.1 + f_end);
+    let sign = (start.1 - f_end).signum();
+    let mut prev = *start;
+    for &(t, f) in points.iter().filter(|p| p.0 > t0 * (1.0 + 1e-12)) {
+        if sign * (f - target) <= 0.0 {
+            let (ta, tb) = (prev.0 - t0, t - t0);
+            if ta <= 0.0 || prev.1 == f {
+                return tb;
+            }
+            let w = (prev.1 - target) / (prev.1 - f);
+            return (ta.ln() + w * (tb.ln() - ta.ln())).exp();
+        }
+        prev = (t, f);
+    }
+    f64::NAN
+}
+
+fn measure_run(out: &Path, outputs: &[String], m: Measure, hold_start: f64) -> Option<Vec<f64>> {
+    let h = Table::read(&out.join("history.csv"))?;
+    let rows: Vec<&Vec<f64>> = match m {
+        Measure::Last => vec![h.rows.last()?],
+        Measure::Steady(tail) => {
+            let cu = h.col("u_s")?;
+            let end = h.rows.last()?[cu];
+            h.rows.iter().filter(|r| r[cu] > end - tail - 1e-12).collect()
+        }
+        Measure::At(t) => {
+            let ct = h.col("time")?;
+            vec![h.rows.iter().min_by(|a, b| (a[ct] - t).abs().total_cmp(&(b[ct] - t).abs()))?]
+        }
+    };
+    let mut v = Vec::new();
+    for o in outputs {
+        v.push(if o == "p_max" {
+            let p = Table::read(&last_profile(&out.join("contact"))?)?;
+            let c = p.col("contact_pressure")?;
+            p.rows.iter().map(|r| r[c]).fold(f64::NAN, f64::max)
+        } else if let Some(col) = o.strip_prefix("t_half:") {
+            half_time(&h.series("time", col), hold_start)
+        } else {
+            let c = h.col(o)?;
+            rows.iter().map(|r| r[c]).sum::<f64>() / rows.len() as f64
+        });
+    }
+    Some(v)
+}
+
+/// Richardson extrapolation from three values at sizes h1 < h2 < h3 (any
+/// ratio): the order p solves (f3 - f2)/(f2 - f1) = (h3^p - h2^p)/(h2^p - h1^p),
+/// found by bisection; None when the three are not in the asymptotic range
+/// (the differences change sign, or p is outside (0.5, 6)).
+pub fn richardson(h: [f64; 3], f: [f64; 3]) -> Option<(f64, f64)> {
+    let (d21, d32) = (f[1] - f[0], f[2] - f[1]);
+    if d21 == 0.0 {
+        return Some((f[0], f64::NAN));
+    }
+    let q = d32 / d21;
+    if q <= 0.0 {
+        return None;
+    }
+    let g = |p: f64| (h[2].powf(p) - h[1].powf(p)) / (h[1].powf(p) - h[0].powf(p)) - q;
+    let (mut lo, mut hi) = (0.5, 6.0);
+    if g(lo) * g(hi) > 0.0 {
+        return None;
+    }
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if g(lo) * g(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let p = 0.5 * (lo + hi);
+    // f(h) = f0 + C h^p through the two finest
+    let c = d21 / (h[1].powf(p) - h[0].powf(p));
+    Some((f[0] - c * h[0].powf(p), p))
+}
+
+/// Run a study file; returns the output folder.
+pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli: Option<f64>) -> Result<PathBuf, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read study file {}: {e}", path.display()))?;
+    let f: StudyFile = toml::from_str(&text).map_err(|e| format!("invalid study file {}: {}", path.display(), e.message()))?;
+    let measure = match f.measure.as_str() {
+        "last" => Measure::Last,
+        "steady" => Measure::Steady(f.tail.filter(|&t| t > 0.0).ok_or_else(|| invalid(path, "tail", "must be given and > 0 (m) for measure = \"steady\""))?),
+        "at" => Measure::At(f.at.filter(|t| t.is_finite()).ok_or_else(|| invalid(path, "at", "must be given (s) for measure = \"at\""))?),
+        other => return Err(invalid(path, "measure", format!("is \"{other}\": must be \"last\", \"steady\" or \"at\""))),
+    };
+    if f.outputs.is_empty() {
+        return Err(invalid(path, "outputs", "must name at least one output"));
+    }
+    let hold_start = f.hold_start.unwrap_or(0.0);
+    if f.outputs.iter().any(|o| o.starts_with("t_half:")) && f.hold_start.is_none() {
+        return Err(invalid(path, "hold_start", "must be given (s) for a t_half output"));
+    }
+    let tol = tol_cli.or(f.tol).unwrap_or(0.01);
+    if !(tol > 0.0) {
+        return Err(invalid(path, "tol", format!("must be > 0, not {tol}")));
+    }
+    let variants: Vec<Variant> = f.setting.iter().map(|s| s.variant.clone()).collect();
+    if variants.len() < 2 {
+        return Err(invalid(path, "setting", "must list at least two settings"));
+    }
+    check_labels(&variants).map_err(|e| invalid(path, "setting.label", e))?;
+    let with_h: Vec<usize> = (0..f.setting.len()).filter(|&i| f.setting[i].h.is_some()).collect();
+    match f.reference.as_str() {
+        "richardson" if with_h.len() < 3 => return Err(invalid(path, "reference", "= \"richardson\" needs at least three settings with `h`")),
+        "richardson" => {}
+        label if !variants.iter().any(|v| v.label == label) => {
+            return Err(invalid(path, "reference", format!("is \"{label}\": must be \"richardson\" or one of the setting labels")))
+        }
+        _ => {}
+    }
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(&f.base);
+    let base_text = std::fs::read_to_string(&base_path).map_err(|e| format!("`base`: cannot read {}: {e}", base_path.display()))?;
+    let base: toml::Table = toml::from_str(&base_text).map_err(|e| format!("`base` {}: {}", base_path.display(), e.message()))?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or("study".into())));
+    // every setting is built and validated before the first one runs
+    let mut jobs = Vec::new();
+    for v in &variants {
+        let mut t = base.clone();
+        v.apply(&mut t).map_err(|e| invalid(path, "setting", format!("\"{}\": {e}", v.label)))?;
+        // fields and the contact profile at the last step only
+        let mut output = toml::Table::new();
+        output.insert("every".into(), toml::Value::Integer(0));
+        if let Some(p) = t.get("output").and_then(|o| o.get("probes")) {
+            output.insert("probes".into(), p.clone());
+        }
+        t.insert("output".into(), toml::Value::Table(output));
+        let scene = toml::to_string(&t)?;
+        Scene::from_str(&scene).map_err(|e| invalid(path, "setting", format!("\"{}\": {}", v.label, SceneError { line: None, ..e })))?;
+        jobs.push(Job { dir: out.join(slug(&v.label)), scene, args: v.options.clone(), label: v.label.clone() });
+    }
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let parallel = f.jobs.unwrap_or(1);
+    eprintln!("porocontact study: {} settings, {parallel} at a time, in {}", jobs.len(), out.display());
+    let mut rows: Vec<Row> = Vec::new();
+    let n = jobs.len();
+    let mut finished = 0;
+    run_all(&jobs, parallel, force, resume, |i, d| {
+        finished += 1;
+        let job_out = jobs[i].dir.join("out");
+        let run: serde_json::Value = std::fs::read_to_string(job_out.join("run.json")).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default();
+        let hist = Table::read(&job_out.join("history.csv"));
+        let sum = |c: &str| hist.as_ref().and_then(|h| h.col(c).map(|k| h.rows.iter().map(|r| r[k]).sum::<f64>())).unwrap_or(f64::NAN);
+        let values = if d.completed { measure_run(&job_out, &f.outputs, measure, hold_start) } else { None };
+        let row = Row {
+            label: jobs[i].label.clone(),
+            h: f.setting[i].h,
+            values: values.unwrap_or_else(|| vec![f64::NAN; f.outputs.len()]),
+            unknowns: run["unknowns"]["total"].as_f64().unwrap_or(f64::NAN),
+            newton: sum("newton_iterations"),
+            linear: sum("linear_iterations"),
+            wall: run["wall_seconds"].as_f64().unwrap_or(d.wall),
+            memory: run["peak_memory_mib"].as_f64().unwrap_or(f64::NAN),
+            status: if d.completed { "completed".into() } else { format!("failed (see {})", jobs[i].dir.join("log.txt").display()) },
+        };
+        eprintln!(
+            "[{finished}/{n}] {}: {} ({}, {:.1} s{})",
+            row.label,
+            f.outputs.iter().zip(&row.values).map(|(o, v)| format!("{o} = {v:.5e}")).collect::<Vec<_>>().join(", "),
+            row.status,
+            row.wall,
+            if d.kept { ", kept from the earlier study" } else { "" }
+        );
+        rows.push(row);
+    })?;
+    // back to the file's order
+    rows.sort_by_key(|r| variants.iter().position(|v| v.label == r.label));
+    let (reference, note) = reference_values(&f, &rows, &with_h);
+    let report = write_report(&out, &f.outputs, &rows, &reference, &note, tol)?;
+    println!("{report}");
+    let failed = rows.iter().filter(|r| r.status != "completed").count();
+    if failed > 0 {
+        return Err(format!("{failed} of {n} settings failed; the table in {} marks them", out.join("study.csv").display()).into());
+    }
+    Ok(out)
+}
+
+/// The reference value of each output, and how it was obtained.
+fn reference_values(f: &StudyFile, rows: &[Row], with_h: &[usize]) -> (Vec<f64>, Vec<String>) {
+    let k = f.outputs.len();
+    if f.reference != "richardson" {
+        let r = rows.iter().find(|r| r.label == f.reference).expect("validated");
+        return (r.values.clone(), vec![format!("the setting \"{}\"", r.label); k]);
+    }
+    let mut ladder: Vec<&Row> = with_h.iter().map(|&i| &rows[i]).collect();
+    ladder.sort_by(|a, b| a.h.unwrap().total_cmp(&b.h.unwrap()));
+    let three = &ladder[..3];
+    let h = [three[0].h.unwrap(), three[1].h.unwrap(), three[2].h.unwrap()];
+    let mut values = Vec::new();
+    let mut notes = Vec::new();
+    for j in 0..k {
+        let v = [three[0].values[j], three[1].values[j], three[2].values[j]];
+        match richardson(h, v) {
+            Some((x, p)) => {
+                values.push(x);
+                notes.push(format!("Richardson from {}, {}, {} (observed order {p:.2})", three[0].label, three[1].label, three[2].label));
+            }
+            None => {
+                values.push(v[0]);
+                notes.push(format!("the finest setting {} (the three finest are not in the asymptotic range: no Richardson)", three[0].label));
+            }
+        }
+    }
+    (values, notes)
+}
+
+fn write_report(out: &Path, outputs: &[String], rows: &[Row], reference: &[f64], notes: &[String], tol: f64) -> std::io::Result<String> {
+    let err = |r: &Row, j: usize| ((r.values[j] - reference[j]) / reference[j]).abs();
+    let mut csv = String::from("setting,h");
+    for o in outputs {
+        csv.push_str(&format!(",{o},error_{o}"));
+    }
+    csv.push_str(",max_error,unknowns,newton_iterations,linear_iterations,wall_seconds,peak_memory_mib,status\n");
+    for r in rows {
+        csv.push_str(&format!("{},{}", r.label.replace(',', ";"), r.h.map_or("".into(), |h| format!("{h:.6e}"))));
+        for j in 0..outputs.len() {
+            csv.push_str(&format!(",{:.8e},{:.4e}", r.values[j], err(r, j)));
+        }
+        let max = (0..outputs.len()).map(|j| err(r, j)).fold(0.0, f64::max);
+        csv.push_str(&format!(",{max:.4e},{},{},{},{:.2},{:.1},{}\n", r.unknowns, r.newton, r.linear, r.wall, r.memory, r.status));
+    }
+    let mut refs = String::from("output,reference,how\n");
+    for (j, o) in outputs.iter().enumerate() {
+        refs.push_str(&format!("{o},{:.8e},{}\n", reference[j], notes[j].replace(',', ";")));
+    }
+    write_atomically(&out.join("study.csv"), csv.as_bytes())?;
+    write_atomically(&out.join("reference.csv"), refs.as_bytes())?;
+    // the cheapest setting that meets the tolerance, per output and for all
+    let mut report = format!("porocontact study: table {}, front {}\n", out.join("study.csv").display(), out.join("front.svg").display());
+    let cheapest = |ok: &dyn Fn(&Row) -> bool| rows.iter().filter(|r| r.status == "completed" && ok(r)).min_by(|a, b| a.wall.total_cmp(&b.wall));
+    let mut plot = Plot {
+        title: format!("Cost and accuracy (tolerance {tol})"),
+        x_label: "wall time (s)".into(),
+        y_label: "relative error".into(),
+        log_x: true,
+        log_y: true,
+        series: Vec::new(),
+        vlines: Vec::new(),
+        notes: Vec::new(),
+    };
+    for (j, o) in outputs.iter().enumerate() {
+        report.push_str(&format!("  {o}: reference {:.6e} ({})\n", reference[j], notes[j]));
+        let mut pts: Vec<(f64, f64)> = rows.iter().filter(|r| r.status == "completed").map(|r| (r.wall, err(r, j).max(1e-16))).collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        plot.series.push(Series { label: o.clone(), points: pts, dashed: false, markers: true, colour: None });
+        match cheapest(&|r| err(r, j) <= tol) {
+            Some(r) => report.push_str(&format!("    cheapest within {tol}: {} (error {:.2e}, {:.1} s)\n", r.label, err(r, j), r.wall)),
+            None => report.push_str(&format!("    no setting is within {tol}\n")),
+        }
+    }
+    match cheapest(&|r| (0..outputs.len()).all(|j| err(r, j) <= tol)) {
+        Some(r) => {
+            report.push_str(&format!("  all outputs within {tol}: {} ({:.1} s, {} unknowns)\n", r.label, r.wall, r.unknowns));
+            plot.notes.push(format!("cheapest within {tol}:"));
+            plot.notes.push(format!("{} ({:.1} s)", r.label, r.wall));
+            plot.vlines.push(crate::output::svg::VLine { x: r.wall, series: 0, dashed: true });
+        }
+        None => report.push_str(&format!("  no setting has all outputs within {tol}\n")),
+    }
+    let walls: Vec<f64> = rows.iter().filter(|r| r.status == "completed").map(|r| r.wall).collect();
+    let (t0, t1) = (walls.iter().copied().fold(f64::INFINITY, f64::min), walls.iter().copied().fold(0.0, f64::max));
+    plot.series.push(Series { label: format!("tolerance {tol}"), points: vec![(t0, tol), (t1, tol)], dashed: true, markers: false, colour: Some(7) });
+    // the settings' times, to read the front by
+    for r in rows.iter().filter(|r| r.status == "completed") {
+        plot.notes.push(format!("{}: {:.0} s", r.label, r.wall));
+    }
+    write_atomically(&out.join("front.svg"), plot.render().as_bytes())?;
+    let mut summary = report.clone();
+    summary.push_str("\nsetting, wall s, unknowns, max error\n");
+    for r in rows {
+        let max = (0..outputs.len()).map(|j| err(r, j)).fold(0.0, f64::max);
+        summary.push_str(&format!("{}, {:.1}, {}, {max:.3e}\n", r.label, r.wall, r.unknowns));
+    }
+    write_atomically(&out.join("summary.txt"), summary.as_bytes())?;
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn richardson_recovers_a_power_law() {
+        // f(h) = 2 + 3 h^2 at h = 1, 2, 4: the limit 2, order 2
+        let (f0, p) = richardson([1.0, 2.0, 4.0], [5.0, 14.0, 50.0]).unwrap();
+        assert!((f0 - 2.0).abs() < 1e-9 && (p - 2.0).abs() < 1e-9, "{f0} {p}");
+        // unequal ratios, order 1
+        let (f0, p) = richardson([1.0, 3.0, 4.0], [1.5, 2.5, 3.0]).unwrap();
+        assert!((f0 - 1.0).abs() < 1e-9 && (p - 1.0).abs() < 1e-6, "{f0} {p}");
+        // oscillating differences: not asymptotic
+        assert!(richardson([1.0, 2.0, 4.0], [1.0, 2.0, 1.5]).is_none());
+    }
+
+    #[test]
+    fn half_time_after_the_hold_start() {
+        let pts: Vec<(f64, f64)> = std::iter::once((0.0, 1.0)).chain((0..300).map(|k| 1e-3 * 1.05f64.powi(k)).map(|t| (1.0 + t, (-t).exp()))).collect();
+        let th = half_time(&pts, 1.0);
+        assert!((th - 2f64.ln()).abs() < 0.01, "{th}");
+    }
+}
