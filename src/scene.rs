@@ -374,10 +374,11 @@ impl Scene {
     #[allow(clippy::should_implement_trait)]
     pub fn from_str(text: &str) -> Result<Scene, SceneError> {
         let raw: raw::Scene = toml::from_str(text).map_err(|e| {
+            let message = e.message().trim().to_string();
             let line = e.span().map(|s| line_of(text, s.start));
             SceneError {
-                key: String::new(),
-                message: e.message().trim().to_string(),
+                key: e.span().map(|s| key_of_error(text, s, &message)).unwrap_or_default(),
+                message,
                 line,
             }
         })?;
@@ -456,7 +457,110 @@ pub fn geometric_ratio(span: f64, first: f64, n: usize) -> f64 {
 }
 
 fn line_of(text: &str, byte: usize) -> usize {
-    text[..byte.min(text.len())].matches('\n').count() + 1
+    // bytes, not a str slice: a span need not fall on a character boundary
+    text.as_bytes()[..byte.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+/// The dotted key a TOML or serde error at `span` is about, so that a type
+/// error, an unknown or a missing key is named like a validation error
+/// (`time.stage[1].steps`). Found from the document's own spans when it is
+/// valid TOML; for a syntax error, from the `key =` on the error's line under
+/// the last table header. Empty when there is no key to name (e.g. a stray
+/// character outside any table).
+fn key_of_error(text: &str, span: std::ops::Range<usize>, message: &str) -> String {
+    // serde names a missing field but places the error on its table
+    let missing = message.strip_prefix("missing field `").and_then(|m| m.split('`').next());
+    let join = |table: String, field: &str| if table.is_empty() { field.to_string() } else { format!("{table}.{field}") };
+    if let Ok(doc) = toml_edit::ImDocument::parse(text) {
+        let mut best = String::new();
+        // an empty span is the document itself (a missing top-level key)
+        if !span.is_empty() || span.start > 0 {
+            walk_table(doc.as_table(), span.start, "", &mut best);
+        }
+        return match missing {
+            Some(field) => join(best, field),
+            None => best,
+        };
+    }
+    let line_no = line_of(text, span.start);
+    let mut table = String::new();
+    let mut key = String::new();
+    for (i, line) in text.lines().enumerate().take(line_no) {
+        let l = line.trim();
+        if l.starts_with('[') {
+            table = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            key.clear();
+        } else if i + 1 == line_no {
+            if let Some((k, _)) = l.split_once('=') {
+                let k = k.trim();
+                if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.') {
+                    key = k.to_string();
+                }
+            }
+        }
+    }
+    match (missing, key.is_empty()) {
+        (Some(field), _) => join(table, field),
+        (None, false) => join(table, &key),
+        (None, true) => table,
+    }
+}
+
+fn contains(span: Option<std::ops::Range<usize>>, at: usize) -> bool {
+    span.is_some_and(|s| s.start <= at && at < s.end.max(s.start + 1))
+}
+
+/// Deepest key of `table` (at `path`) whose key or value spans byte `at`.
+fn walk_table(table: &toml_edit::Table, at: usize, path: &str, best: &mut String) {
+    for (k, item) in table.iter() {
+        let p = if path.is_empty() { k.to_string() } else { format!("{path}.{k}") };
+        if contains(table.key(k).and_then(|k| k.span()), at) {
+            *best = p.clone();
+        }
+        match item {
+            toml_edit::Item::Value(v) => walk_value(v, at, &p, best),
+            toml_edit::Item::Table(t) => {
+                if contains(t.span(), at) {
+                    *best = p.clone();
+                }
+                walk_table(t, at, &p, best);
+            }
+            toml_edit::Item::ArrayOfTables(a) => {
+                for (i, t) in a.iter().enumerate() {
+                    let pi = format!("{p}[{i}]");
+                    if contains(t.span(), at) {
+                        *best = pi.clone();
+                    }
+                    walk_table(t, at, &pi, best);
+                }
+            }
+            toml_edit::Item::None => {}
+        }
+    }
+}
+
+fn walk_value(v: &toml_edit::Value, at: usize, path: &str, best: &mut String) {
+    if !contains(v.span(), at) {
+        return;
+    }
+    *best = path.to_string();
+    match v {
+        toml_edit::Value::InlineTable(t) => {
+            for (k, item) in t.iter() {
+                let p = format!("{path}.{k}");
+                if contains(t.key(k).and_then(|k| k.span()), at) {
+                    *best = p.clone();
+                }
+                walk_value(item, at, &p, best);
+            }
+        }
+        toml_edit::Value::Array(a) => {
+            for (i, item) in a.iter().enumerate() {
+                walk_value(item, at, &format!("{path}[{i}]"), best);
+            }
+        }
+        _ => {}
+    }
 }
 
 /// The file's layer: field names are the TOML keys.
@@ -464,6 +568,21 @@ mod raw {
     use super::*;
 
     type N = Spanned<f64>;
+
+    /// Exactly two numbers, `[a, b]`: an interval or a (time, value) point.
+    /// (A plain `[f64; 2]` would silently drop a third number.)
+    #[derive(Clone, Copy, Debug)]
+    pub struct Pair(pub [f64; 2]);
+
+    impl<'de> Deserialize<'de> for Pair {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Pair, D::Error> {
+            let v = Vec::<f64>::deserialize(d)?;
+            match v[..] {
+                [a, b] => Ok(Pair([a, b])),
+                _ => Err(serde::de::Error::invalid_length(v.len(), &"two numbers [a, b]")),
+            }
+        }
+    }
 
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
@@ -483,11 +602,11 @@ mod raw {
     #[serde(deny_unknown_fields)]
     pub struct Indenter {
         pub radius: N,
-        pub depth: Spanned<Vec<[f64; 2]>>,
-        pub shear: Option<Spanned<Vec<[f64; 2]>>>,
+        pub depth: Spanned<Vec<Pair>>,
+        pub shear: Option<Spanned<Vec<Pair>>>,
         pub direction: Option<Spanned<String>>,
         pub x0: Option<N>,
-        pub window: Option<Spanned<[f64; 2]>>,
+        pub window: Option<Spanned<Pair>>,
         pub complementarity: Option<N>,
         pub friction: Option<N>,
         pub complementarity_tangential: Option<N>,
@@ -515,12 +634,12 @@ mod raw {
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
     pub struct Mesh {
-        pub x: Spanned<[f64; 2]>,
-        pub y: Spanned<[f64; 2]>,
+        pub x: Spanned<Pair>,
+        pub y: Spanned<Pair>,
         pub elements: Option<Spanned<String>>,
         pub h_min: N,
-        pub fine_x: Option<Spanned<[f64; 2]>>,
-        pub fine_y: Option<Spanned<[f64; 2]>>,
+        pub fine_x: Option<Spanned<Pair>>,
+        pub fine_y: Option<Spanned<Pair>>,
         pub growth: Option<N>,
     }
 
@@ -538,9 +657,9 @@ mod raw {
     pub struct Side {
         pub solid: Spanned<String>,
         pub fluid: Option<Spanned<String>>,
-        pub traction_x: Option<Spanned<Vec<[f64; 2]>>>,
-        pub traction_y: Option<Spanned<Vec<[f64; 2]>>>,
-        pub plate_force: Option<Spanned<Vec<[f64; 2]>>>,
+        pub traction_x: Option<Spanned<Vec<Pair>>>,
+        pub traction_y: Option<Spanned<Vec<Pair>>>,
+        pub plate_force: Option<Spanned<Vec<Pair>>>,
     }
 
     #[derive(Deserialize)]
@@ -616,8 +735,8 @@ mod raw {
             }
         }
 
-        fn interval(&self, key: &str, v: &Spanned<[f64; 2]>, unit: &str) -> Result<[f64; 2], SceneError> {
-            let [a, b] = *v.get_ref();
+        fn interval(&self, key: &str, v: &Spanned<Pair>, unit: &str) -> Result<[f64; 2], SceneError> {
+            let [a, b] = v.get_ref().0;
             if !(a.is_finite() && b.is_finite()) || a >= b {
                 return self.err(
                     key,
@@ -628,21 +747,21 @@ mod raw {
             Ok([a, b])
         }
 
-        fn program(&self, key: &str, v: &Spanned<Vec<[f64; 2]>>) -> Result<super::Program, SceneError> {
+        fn program(&self, key: &str, v: &Spanned<Vec<Pair>>) -> Result<super::Program, SceneError> {
             let pts = v.get_ref();
             if pts.is_empty() {
                 return self.err(key, v.span(), "an empty program: give [[time, value], ...] with at least one point".into());
             }
-            for (i, p) in pts.iter().enumerate() {
+            for (i, Pair(p)) in pts.iter().enumerate() {
                 if !(p[0].is_finite() && p[1].is_finite()) || p[0] < 0.0 {
                     return self.err(key, v.span(), format!("point {i} = [{}, {}]: times must be finite and >= 0, values finite", p[0], p[1]));
                 }
-                if i > 0 && p[0] < pts[i - 1][0] {
-                    return self.err(key, v.span(), format!("point {i}: times must not decrease ({} after {})", p[0], pts[i - 1][0]));
+                if i > 0 && p[0] < pts[i - 1].0[0] {
+                    return self.err(key, v.span(), format!("point {i}: times must not decrease ({} after {})", p[0], pts[i - 1].0[0]));
                 }
             }
             Ok(super::Program {
-                points: pts.iter().map(|p| (p[0], p[1])).collect(),
+                points: pts.iter().map(|Pair(p)| (p[0], p[1])).collect(),
             })
         }
     }
@@ -926,6 +1045,12 @@ mod raw {
             }
             let fine = (fine_x[1] - fine_x[0]).min(fine_y[1] - fine_y[0]);
             let h_min = c.number("mesh.h_min", &self.h_min, |h| h > 0.0 && h <= fine, &format!("in (0, {fine}] m (at most the fine box's smaller side)"))?;
+            // Count the fine box's elements before building any axis: a tiny
+            // h_min in a long box would otherwise allocate the axis first.
+            let fine_cells = ((fine_x[1] - fine_x[0]) / h_min).ceil() * ((fine_y[1] - fine_y[0]) / h_min).ceil();
+            if !(fine_cells <= 20e6) {
+                return c.err("mesh.h_min", self.h_min.span(), format!("value {h_min} gives {fine_cells:.3e} elements in the fine box alone: at most 20000000 are allowed"));
+            }
             let growth = match &self.growth {
                 None => 1.0,
                 Some(v) => c.number("mesh.growth", v, |r| (1.0..=2.0).contains(&r), "in [1, 2]")?,
@@ -942,7 +1067,7 @@ mod raw {
     impl Side {
         fn validate(&self, c: &Ctx, key: &str, poro: bool) -> Result<super::SideBc, SceneError> {
             let kind = c.choice(&format!("{key}.solid"), &self.solid, &["fixed", "roller", "free", "traction", "plate"])?;
-            let only = |k: &str, v: &Option<Spanned<Vec<[f64; 2]>>>, for_kind: &str| -> Result<(), SceneError> {
+            let only = |k: &str, v: &Option<Spanned<Vec<Pair>>>, for_kind: &str| -> Result<(), SceneError> {
                 match v {
                     Some(v) if kind != for_kind => c.err(&format!("{key}.{k}"), v.span(), format!("is only for solid = \"{for_kind}\"")),
                     _ => Ok(()),
@@ -959,7 +1084,7 @@ mod raw {
                     if self.traction_x.is_none() && self.traction_y.is_none() {
                         return c.err(&format!("{key}.solid"), self.solid.span(), "solid = \"traction\" needs traction_x and/or traction_y = [[time, Pa], ...]".into());
                     }
-                    let prog = |k: &str, v: &Option<Spanned<Vec<[f64; 2]>>>| match v {
+                    let prog = |k: &str, v: &Option<Spanned<Vec<Pair>>>| match v {
                         None => Ok(super::Program::constant(0.0)),
                         Some(v) => c.program(&format!("{key}.{k}"), v),
                     };
@@ -1089,6 +1214,42 @@ steps = 4
         let e = error_of(&GOOD.replace("solid = \"free\"", "solid = \"glued\""));
         assert_eq!(e.key, "boundary.right.solid");
         assert!(e.message.contains("fixed, roller, free, traction, plate"));
+    }
+
+    #[test]
+    fn type_errors_and_missing_keys_name_the_dotted_key() {
+        let e = error_of(&GOOD.replace("steps = 4", "steps = \"four\""));
+        assert_eq!(e.key, "time.stage[0].steps", "{e}");
+        let e = error_of(&GOOD.replace("h_min = 0.1\n", ""));
+        assert_eq!(e.key, "mesh.h_min", "{e}");
+        let e = error_of(&GOOD.replace("until = 1.0\n", ""));
+        assert_eq!(e.key, "time.stage[0].until", "{e}");
+        let e = error_of(&GOOD.replace("poisson_ratio = 0.2", "poisson_ratio = 0.2\nyoung = 1"));
+        assert_eq!(e.key, "material.young", "{e}");
+        let e = error_of(&GOOD.replace("title = \"test\"\n", "title = \"test\"\nsolver = 3\n"));
+        assert_eq!(e.key, "solver", "{e}");
+        // a syntax error: the key on the error's line, under its table
+        let e = error_of(&GOOD.replace("h_min = 0.1", "h_min = 0.1.2"));
+        assert_eq!(e.key, "mesh.h_min", "{e}");
+        assert_eq!(e.line, Some(12));
+    }
+
+    #[test]
+    fn a_third_number_in_a_pair_is_refused() {
+        let e = error_of(&GOOD.replace("x = [0.0, 1.0]", "x = [0.0, 1.0, 2.0]"));
+        assert_eq!(e.key, "mesh.x", "{e}");
+        assert!(e.message.contains("two numbers"), "{e}");
+        let e = error_of(&GOOD.replace("plate_force = [[0.0, -1.0]]", "plate_force = [[0.0, -1.0, 5.0]]"));
+        assert_eq!(e.key, "boundary.top.plate_force", "{e}");
+    }
+
+    #[test]
+    fn a_fine_box_too_fine_to_build_is_refused_before_it_is_built() {
+        // 1e12 elements along x: counted, not allocated
+        let text = GOOD.replace("x = [0.0, 1.0]", "x = [0.0, 1.0e6]").replace("h_min = 0.1", "h_min = 1.0e-6");
+        let e = error_of(&text);
+        assert_eq!(e.key, "mesh.h_min", "{e}");
+        assert!(e.message.contains("at most 20000000"), "{e}");
     }
 
     #[test]
