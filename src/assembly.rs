@@ -7,6 +7,9 @@
 //! go back with global indices (PETSc communicates entries owned by other
 //! ranks). Eliminated unknowns have index -1 and are dropped by PETSc.
 
+use std::rc::Rc;
+
+use crate::collective::Agreement;
 use crate::dofs::{DofMap, NONE};
 use crate::fe::ReferenceElement;
 use crate::mesh::Mesh;
@@ -489,10 +492,15 @@ pub struct Simulation {
     /// The fixed-stress preconditioning matrix of the pressure Schur
     /// complement (poroelastic scenes), refreshed with the Jacobian.
     pub schur_pre: Option<Mat>,
+    /// Where the ranks agree on a failed evaluation (see `residual`).
+    agreement: Rc<Agreement>,
+    /// Test hook (POROCONTACT_INJECT_NAN): put a NaN into this rank's
+    /// residual, as a bad value in one rank's assembly would.
+    pub inject_nan: bool,
 }
 
 impl Simulation {
-    pub fn new(disc: Discretization, template: &Vector) -> petsc::Result<Simulation> {
+    pub fn new(disc: Discretization, template: &Vector, agreement: Rc<Agreement>) -> petsc::Result<Simulation> {
         let scatter = Scatter::new(template, &disc.gathered)?;
         let scatter_t = Scatter::new(template, &disc.gathered)?;
         let schur_pre = if disc.with_pressure {
@@ -507,6 +515,8 @@ impl Simulation {
         let linear = disc.dofs.n_contact == 0;
         let res_indices = disc.residual_indices();
         Ok(Simulation {
+            agreement,
+            inject_nan: false,
             u_old: Vec::new(),
             schur_pre,
             linear,
@@ -587,7 +597,15 @@ impl ImplicitSystem for Simulation {
             },
         );
         drop(utg);
-        check_finite(&res, "the residual")?;
+        if self.inject_nan {
+            if let Some(r) = res.first_mut() {
+                *r = f64::NAN;
+            }
+        }
+        // A bad value on one rank fails the evaluation on every rank, with
+        // that rank's message: the others would otherwise go on into the
+        // vector assembly below and wait there for it.
+        self.agreement.check(check_finite(&res, "the residual"), 0)?;
         f.set_all(0.0)?;
         f.set_values(&self.res_indices, &res, true)?;
         self.res_buf = res;
@@ -632,7 +650,7 @@ impl ImplicitSystem for Simulation {
                 reactions: None,
             },
         );
-        check_finite(&vals, "the Jacobian")?;
+        self.agreement.check(check_finite(&vals, "the Jacobian"), 0)?;
         jac.set_values_coo(&vals)?;
         if let Some(sp) = self.schur_pre.as_mut() {
             self.disc.schur_pre_values(dt, &mut vals);

@@ -5,17 +5,19 @@
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use mpi::collective::SystemOperation;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 
 use crate::assembly::{Discretization, Simulation};
+use crate::checkpoint;
+use crate::collective::{exit_code, Agreement, Shared};
 use crate::output::fields::FieldWriter;
 use crate::output::history::History;
 use crate::output::vtk::write_atomically;
-use crate::petsc::{self, Mat, Ts, Vector};
+use crate::petsc::{self, Mat, Scatter, Ts, Vector};
 use crate::physics::poroelastic;
 use crate::scene::{Scene, Side, SolidBc};
 use crate::solver;
@@ -156,15 +158,94 @@ pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
         println!("  {k} {v}");
     }
     println!("estimated memory: {:.1} MiB", estimate_memory_mib(&disc));
+    match MemoryLimit::resolve(None).ok().and_then(|l| l.mib().map(|m| (m, l))) {
+        Some((mib, l)) => println!("memory limit: {mib:.0} MiB ({})", l.source()),
+        None => println!("memory limit: none known"),
+    }
     Ok(())
 }
 
 /// Rough memory estimate: the COO pattern, the matrix, and a direct
 /// factorization with fill ~ 30x the matrix in 2D (measured order of magnitude).
 pub fn estimate_memory_mib(disc: &Discretization) -> f64 {
-    let nnz = disc.mesh.n_elements() as f64 * (disc.n_loc * disc.n_loc) as f64;
+    memory_mib(disc.mesh.n_elements(), disc.n_loc)
+}
+
+/// The same estimate from the scene alone, without building the mesh or
+/// the unknowns: `run` checks it before allocating anything.
+pub fn estimate_scene_memory_mib(scene: &Scene) -> f64 {
+    let n_u = (scene.mesh.elements.displacement_order() + 1).pow(2);
+    let n_loc = 2 * n_u + if scene.material.has_pressure() { 4 } else { 0 };
+    memory_mib(crate::mesh::cell_count(&scene.mesh), n_loc)
+}
+
+fn memory_mib(n_elements: usize, n_loc: usize) -> f64 {
+    let nnz = n_elements as f64 * (n_loc * n_loc) as f64;
     let bytes = nnz * (8.0 + 4.0 + 4.0) + nnz * 12.0 + 30.0 * nnz * 0.3 * 12.0;
     bytes / (1024.0 * 1024.0)
+}
+
+/// Where the memory limit of a run comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MemoryLimit {
+    /// `--memory-limit MiB` on the command line.
+    CommandLine(f64),
+    /// The POROCONTACT_MEMORY_LIMIT_MIB environment variable.
+    Environment(f64),
+    /// MemTotal in /proc/meminfo: the machine's physical memory.
+    Physical(f64),
+    /// Nothing to compare with (no /proc/meminfo): no check.
+    Unknown,
+}
+
+impl MemoryLimit {
+    /// The command line's value, else the environment's, else MemTotal.
+    pub fn resolve(cli: Option<f64>) -> Result<MemoryLimit, String> {
+        if let Some(v) = cli {
+            return Ok(MemoryLimit::CommandLine(v));
+        }
+        if let Ok(text) = std::env::var("POROCONTACT_MEMORY_LIMIT_MIB") {
+            return match text.trim().parse::<f64>() {
+                Ok(v) if v > 0.0 && v.is_finite() => Ok(MemoryLimit::Environment(v)),
+                _ => Err(format!("POROCONTACT_MEMORY_LIMIT_MIB = \"{text}\" is not allowed: must be a number of MiB > 0")),
+            };
+        }
+        let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+            let line = m.lines().find(|l| l.starts_with("MemTotal:"))?.to_string();
+            let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+            Some(kib / 1024.0)
+        });
+        Ok(total.map_or(MemoryLimit::Unknown, MemoryLimit::Physical))
+    }
+
+    pub fn mib(&self) -> Option<f64> {
+        match *self {
+            MemoryLimit::CommandLine(v) | MemoryLimit::Environment(v) | MemoryLimit::Physical(v) => Some(v),
+            MemoryLimit::Unknown => None,
+        }
+    }
+
+    fn source(&self) -> &'static str {
+        match self {
+            MemoryLimit::CommandLine(_) => "--memory-limit",
+            MemoryLimit::Environment(_) => "POROCONTACT_MEMORY_LIMIT_MIB",
+            MemoryLimit::Physical(_) => "the physical memory, MemTotal in /proc/meminfo",
+            MemoryLimit::Unknown => "unknown",
+        }
+    }
+}
+
+/// Refuse a scene whose estimated memory exceeds the limit (all ranks of
+/// one machine share it, so the estimate is for the whole problem).
+pub fn check_memory(scene: &Scene, limit: &MemoryLimit) -> Result<f64, String> {
+    let need = estimate_scene_memory_mib(scene);
+    match limit.mib() {
+        Some(have) if need > have => Err(format!(
+            "the scene needs an estimated {need:.0} MiB of memory, more than the limit of {have:.0} MiB ({}): coarsen mesh.h_min, raise mesh.growth, or set a higher limit with --memory-limit MiB",
+            limit.source()
+        )),
+        _ => Ok(need),
+    }
 }
 
 /// Summary of a finished run.
@@ -209,14 +290,93 @@ impl SteadyDetector {
 /// Consecutive halvings of a scheduled step before a run gives up.
 const MAX_CUTS: usize = 10;
 
-/// `porocontact run`.
-pub fn run(scene: &Scene, out: &Path, world: &SimpleCommunicator, petsc_version: &str) -> Result<RunSummary, Error> {
-    let start = Instant::now();
+/// How `run` was asked to run.
+pub struct RunOptions<'a> {
+    /// The scene file as given on the command line (for the resume hint).
+    pub scene_path: &'a Path,
+    /// Continue from the checkpoint in the output folder.
+    pub resume: bool,
+}
+
+/// Test hooks, read from the environment: each stands for a failure that
+/// is hard to cause on purpose at a chosen moment (RELIABILITY.md lists
+/// them). Steps count from 1, ranks from 0.
+#[derive(Debug, Default)]
+struct Hooks {
+    /// POROCONTACT_STOP_AFTER_STEP=N: rank 0 sends itself SIGTERM during
+    /// step N, exactly as a user or a batch system would.
+    stop_in_step: Option<usize>,
+    /// POROCONTACT_INJECT_NAN=RANK:STEP: a NaN in that rank's residual in
+    /// that step.
+    nan: Option<(usize, usize)>,
+    /// POROCONTACT_INJECT_FAILURE=RANK:STEP: that rank's outputs of that
+    /// step fail (an error on one rank only).
+    failure: Option<(usize, usize)>,
+    /// POROCONTACT_INJECT_ABORT=RANK:STEP: that rank dies in that step
+    /// (abort), as it does when an allocation fails.
+    abort: Option<(usize, usize)>,
+}
+
+impl Hooks {
+    fn from_env() -> Result<Hooks, String> {
+        let rank_step = |name: &str| -> Result<Option<(usize, usize)>, String> {
+            let Ok(v) = std::env::var(name) else { return Ok(None) };
+            let parsed = v.split_once(':').and_then(|(r, s)| Some((r.trim().parse().ok()?, s.trim().parse().ok()?)));
+            parsed.map(Some).ok_or(format!("{name} = \"{v}\" is not allowed: must be RANK:STEP, e.g. 1:3"))
+        };
+        let stop_in_step = match std::env::var("POROCONTACT_STOP_AFTER_STEP") {
+            Err(_) => None,
+            Ok(v) => Some(v.trim().parse().map_err(|_| format!("POROCONTACT_STOP_AFTER_STEP = \"{v}\" is not allowed: must be a step number >= 1"))?),
+        };
+        Ok(Hooks {
+            stop_in_step,
+            nan: rank_step("POROCONTACT_INJECT_NAN")?,
+            failure: rank_step("POROCONTACT_INJECT_FAILURE")?,
+            abort: rank_step("POROCONTACT_INJECT_ABORT")?,
+        })
+    }
+}
+
+/// A local outcome as an error of its own (the original stays with its owner).
+fn outcome<T>(r: &Result<T, Error>) -> Result<(), Error> {
+    match r {
+        Ok(_) => Ok(()),
+        Err(e) => Err(Shared::new(exit_code(e), e.to_string())),
+    }
+}
+
+/// The output folders, made by rank 0.
+fn make_folders(out: &Path, contact: bool) -> Result<(), Error> {
+    let mut dirs = vec![out.to_path_buf(), out.join("fields"), out.join("checkpoint")];
+    if contact {
+        dirs.push(out.join("contact"));
+    }
+    for d in dirs {
+        std::fs::create_dir_all(&d).map_err(|e| format!("cannot create the output folder {}: {e}", d.display()))?;
+    }
+    Ok(())
+}
+
+/// `porocontact run`: set up, then step through the stages, writing the
+/// history, the fields and a checkpoint after each step; stop early on a
+/// signal (after the step's outputs) or on a failure of any rank.
+pub fn run(
+    scene: &Scene,
+    out: &Path,
+    world: &SimpleCommunicator,
+    petsc_version: &str,
+    options: &RunOptions,
+    agreement: Rc<Agreement>,
+) -> Result<RunSummary, Error> {
+    let mut start = Instant::now();
     let rank = world.rank() as usize;
     let size = world.size() as usize;
+    // the same environment on every rank: every rank refuses alike
+    let hooks = Hooks::from_env().map_err(|e| Shared::new(2, e))?;
     let comm = petsc::comm_world();
     let disc = Discretization::new(scene.clone(), rank, size);
     let counts = unknowns(&disc);
+    let node_order = checkpoint::node_order(&disc.dofs);
     let n_owned = disc.dofs.n_owned();
     let (rows, cols) = disc.coo_pattern();
     let mut jac = Mat::new_aij_coo(comm, n_owned, &rows, &cols)?;
@@ -226,38 +386,73 @@ pub fn run(scene: &Scene, out: &Path, world: &SimpleCommunicator, petsc_version:
     u.set_name("solution")?;
     u.set_all(0.0)?;
     let r = u.duplicate()?;
-    let sim = Rc::new(RefCell::new(Simulation::new(disc, &u)?));
+    let sim = Rc::new(RefCell::new(Simulation::new(disc, &u, agreement.clone())?));
     let mut ts = Ts::new(comm, sim.clone(), &r, &jac)?;
     ts.set_solution(&u)?;
     ts.set_time(0.0)?;
-    let applied = solver::configure(scene)?;
-    ts.set_from_options()?;
-    let _fields = {
+    // an unknown option value fails on every rank; a failure on one rank
+    // only is caught by the agreement's time-out
+    let configured = (|| -> Result<_, Error> {
+        let applied = solver::configure(scene)?;
+        ts.set_from_options()?;
         let s = sim.borrow();
-        solver::register_fields(&ts, &s.disc, s.schur_pre.as_ref())?
+        let fields = solver::register_fields(&ts, &s.disc, s.schur_pre.as_ref())?;
+        Ok((applied, fields))
+    })();
+    agreement.check(outcome(&configured), 0)?;
+    let Ok((applied, _fields)) = configured else { unreachable!("the ranks agreed that none failed") };
+
+    // Resume: every rank reads the checkpoint and takes the values it owns.
+    let resumed = if options.resume {
+        let ckpt = checkpoint::path(out);
+        let read = checkpoint::read(&ckpt).and_then(|(state, values)| {
+            let hash = checkpoint::scene_hash(scene);
+            if state.scene_hash != hash {
+                return Err(format!(
+                    "the checkpoint {} was written for a different scene (fingerprint {}, this scene's is {hash}): resume with the scene the run started with (its values are in {})",
+                    ckpt.display(),
+                    state.scene_hash,
+                    out.join("run.json").display()
+                ));
+            }
+            if values.len() != node_order.len() {
+                return Err(format!("the checkpoint {} holds {} values, this scene has {}", ckpt.display(), values.len(), node_order.len()));
+            }
+            Ok((state, values))
+        });
+        agreement.check(read.as_ref().map(|_| ()).map_err(|e| Shared::new(2, e.clone())), 0)?;
+        let Ok((state, values)) = read else { unreachable!("the ranks agreed that none failed") };
+        let (lo, hi) = u.ownership_range()?;
+        let mut owned = u.write()?;
+        for (&g, &v) in node_order.iter().zip(&values) {
+            let g = g as usize;
+            if (lo..hi).contains(&g) {
+                owned[g - lo] = v;
+            }
+        }
+        drop(owned);
+        ts.set_time(state.time)?;
+        start = Instant::now().checked_sub(Duration::from_secs_f64(state.wall_seconds)).unwrap_or(start);
+        Some(state)
+    } else {
+        None
     };
 
     // Outputs (only now: a bad scene never gets this far).
-    if rank == 0 {
-        std::fs::create_dir_all(out).map_err(|e| format!("cannot create output folder {}: {e}", out.display()))?;
-    }
-    world.barrier();
+    let indenter = scene.indenter.clone();
+    agreement.check(if rank == 0 { make_folders(out, indenter.is_some()) } else { Ok(()) }, 0)?;
     let mut writer = FieldWriter::new(out, &sim.borrow())?;
     let sides = reaction_sides(scene);
     let plate = scene.boundary.plate().map(|(s, f)| (s, f.clone()));
     let mut columns: Vec<String> =
         ["step", "time", "dt", "newton_iterations", "linear_iterations", "wall_seconds"].iter().map(|s| s.to_string()).collect();
     // the row is filled in this order: base, contact, reactions, plate, probes
-    let indenter = scene.indenter.clone();
     if indenter.is_some() {
         for c in ["u_n", "u_s", "F_n", "F_s", "n_contact", "a_left", "a_right"] {
             columns.push(c.into());
         }
         if indenter.as_ref().is_some_and(|i| i.friction > 0.0) {
             columns.push("n_stick".into());
-        }
-        if rank == 0 {
-            std::fs::create_dir_all(out.join("contact")).map_err(|e| format!("cannot create {}: {e}", out.join("contact").display()))?;
         }
     }
     for s in &sides {
@@ -283,10 +478,13 @@ pub fn run(scene: &Scene, out: &Path, world: &SimpleCommunicator, petsc_version:
             columns.push("l2_error_p_be".into());
         }
     }
-    let mut history = History::new(out.join("history.csv"), columns);
-    if rank == 0 {
-        history.flush()?; // a valid (header-only) table from the start
-    }
+    let history_path = out.join("history.csv");
+    let history = match (&resumed, rank) {
+        (Some(state), 0) => History::resume(history_path, columns, state.step).map_err(|e| Shared::new(2, e)),
+        _ => Ok(History::new(history_path, columns)),
+    };
+    agreement.check(outcome(&history), 0)?;
+    let Ok(mut history) = history else { unreachable!("the ranks agreed that none failed") };
     let run_json = RunJson {
         path: out.join("run.json"),
         scene,
@@ -295,17 +493,13 @@ pub fn run(scene: &Scene, out: &Path, world: &SimpleCommunicator, petsc_version:
         ranks: size,
         options: &applied,
     };
-    if rank == 0 {
-        run_json.write("running", 0, start.elapsed().as_secs_f64())?;
-    }
-
-    writer.write_pieces(0, 0.0, &mut sim.borrow_mut(), &u)?;
-    world.barrier();
-    writer.write_index(out)?;
+    // rank 0 gathers the whole solution, in node order, for the checkpoint
+    let mut ckpt_gather = Scatter::new(&u, if rank == 0 { &node_order } else { &[] })?;
+    let ckpt_path = checkpoint::path(out);
 
     let every = scene.output.every;
-    let mut t_prev = 0.0;
-    let mut step = 0;
+    let mut t_prev = resumed.as_ref().map_or(0.0, |s| s.time);
+    let mut step = resumed.as_ref().map_or(0, |s| s.step);
     let (mut newton_prev, mut linear_prev) = (0, 0);
     let user_adapt = petsc::Options::has("-ts_adapt_type")?;
     let mut u_prev = u.duplicate()?;
@@ -313,160 +507,276 @@ pub fn run(scene: &Scene, out: &Path, world: &SimpleCommunicator, petsc_version:
         ind.steady_distance.map(|d| SteadyDetector { distance: d, tolerance: ind.steady_tolerance, samples: Vec::new() })
     });
     let mut steady_state: Option<serde_json::Value> = None;
-    let mut stop = false;
-    let n_stages = scene.stages.len();
-    'stages: for (i, stage) in scene.stages.iter().enumerate() {
-        let planned = scene.stage_times(i);
-        ts.set_max_time(stage.until)?;
-        match &planned {
-            Some(_) => {
-                ts.set_adapt_type("none")?;
-                ts.set_max_snes_failures(1)?;
-            }
-            None => {
-                if !user_adapt {
-                    ts.set_adapt_type("basic")?;
-                }
-                // unknowns are displacements (m) and p/G: the absolute part of
-                // the error weight is the tolerance times 1 µm
-                let tol = stage.tolerance.unwrap_or(1e-3);
-                ts.set_relative_tolerance(tol, tol * 1e-6)?;
-                // a failed solve makes TSAdapt retry with a smaller step
-                ts.set_max_snes_failures(MAX_CUTS as i32)?;
-                ts.set_time_step(stage.first_step.unwrap_or(stage.until - t_prev))?;
-            }
+    if let Some(state) = &resumed {
+        if let Some(det) = steady.as_mut() {
+            det.samples = state.steady_samples.clone();
         }
-        // Scheduled steps are targets on a stack: a step whose Newton solve
-        // fails is retried as two halves (up to MAX_CUTS times in a row),
-        // with the reason logged; adaptive stages leave that to TSAdapt.
-        let mut targets: Vec<f64> = planned.iter().flatten().rev().copied().collect();
-        let mut cuts = 0;
-        let mut k = 0;
-        loop {
-            let reached = t_prev >= stage.until * (1.0 - 1e-12);
+        steady_state = state.steady_state.clone();
+        writer.resume(state.outputs.clone());
+    }
+    let mut stop = false;
+    let mut stopped_by = 0;
+    let n_stages = scene.stages.len();
+    let first_stage = resumed.as_ref().map_or(0, |s| s.stage);
+
+    let outcome = (|| -> Result<(), Error> {
+        // The first outputs: the header-only history, run.json, and (on a
+        // fresh run) the fields of the initial state.
+        let first = if rank == 0 {
+            let status = match &resumed {
+                Some(s) => format!("running (resumed at step {})", s.step),
+                None => "running".into(),
+            };
+            history.flush().map_err(Error::from).and_then(|_| run_json.write(&status, step, start.elapsed().as_secs_f64()))
+        } else {
+            Ok(())
+        };
+        agreement.check(first, 0)?;
+        if resumed.is_none() {
+            let pieces = writer.write_pieces(0, 0.0, &mut sim.borrow_mut(), &u);
+            agreement.check(pieces, 0)?;
+            agreement.check(writer.write_index(out).map_err(Error::from), 0)?;
+        }
+
+        'stages: for i in first_stage..n_stages {
+            let stage = &scene.stages[i];
+            // where a resumed run picks the stage up
+            let resuming = resumed.as_ref().filter(|_| i == first_stage);
+            let planned = scene.stage_times(i);
+            ts.set_max_time(stage.until)?;
             match &planned {
-                Some(_) => match targets.last() {
-                    None => break,
-                    Some(&target) => ts.set_time_step(target - t_prev)?,
-                },
-                None if reached => break,
-                None if k == stage.steps => {
+                Some(_) => {
+                    ts.set_adapt_type("none")?;
+                    ts.set_max_snes_failures(1)?;
+                }
+                None => {
+                    if !user_adapt {
+                        ts.set_adapt_type("basic")?;
+                    }
+                    // unknowns are displacements (m) and p/G: the absolute part of
+                    // the error weight is the tolerance times 1 µm
+                    let tol = stage.tolerance.unwrap_or(1e-3);
+                    ts.set_relative_tolerance(tol, tol * 1e-6)?;
+                    // a failed solve makes TSAdapt retry with a smaller step
+                    ts.set_max_snes_failures(MAX_CUTS as i32)?;
+                    let dt = match resuming {
+                        Some(s) => s.time_step,
+                        None => stage.first_step.unwrap_or(stage.until - t_prev),
+                    };
+                    ts.set_time_step(dt)?;
+                }
+            }
+            // Scheduled steps are targets on a stack: a step whose Newton solve
+            // fails is retried as two halves (up to MAX_CUTS times in a row),
+            // with the reason logged; adaptive stages leave that to TSAdapt.
+            let mut targets: Vec<f64> = match resuming {
+                Some(s) => s.targets.clone(),
+                None => planned.iter().flatten().rev().copied().collect(),
+            };
+            let mut cuts = 0;
+            let mut k = resuming.map_or(0, |s| s.stage_steps);
+            loop {
+                let reached = t_prev >= stage.until * (1.0 - 1e-12);
+                match &planned {
+                    Some(_) => match targets.last() {
+                        None => break,
+                        Some(&target) => ts.set_time_step(target - t_prev)?,
+                    },
+                    None if reached => break,
+                    None if k == stage.steps => {
+                        return Err(format!(
+                            "adaptive stage {i} stopped at t = {t_prev:.6e} s after its {} steps, before reaching {:.6e} s: raise time.stage[{i}].steps or the tolerance",
+                            stage.steps, stage.until
+                        )
+                        .into());
+                    }
+                    None => {}
+                }
+                if hooks.stop_in_step == Some(step + 1) && rank == 0 && cuts == 0 {
+                    petsc::signals::raise(petsc::signals::SIGTERM);
+                }
+                if hooks.abort == Some((rank, step + 1)) {
+                    eprintln!("porocontact: rank {rank}: POROCONTACT_INJECT_ABORT: this rank dies in step {} (test hook)", step + 1);
+                    std::process::abort();
+                }
+                sim.borrow_mut().inject_nan = hooks.nan == Some((rank, step + 1));
+                u_prev.copy_from(&u)?;
+                sim.borrow_mut().set_step_start(&u)?;
+                let report = ts.step()?;
+                sim.borrow_mut().inject_nan = false;
+                let t = match &planned {
+                    Some(_) => *targets.last().unwrap(),
+                    None => ts.time()?,
+                };
+                let dt = t - t_prev;
+                if !report.converged {
                     let why = format!(
-                        "adaptive stage {i} stopped at t = {t_prev:.6e} s after its {} steps, before reaching {:.6e} s: raise time.stage[{i}].steps or the tolerance",
-                        stage.steps, stage.until
+                        "step {} (t = {t:.6e} s, dt = {dt:.3e} s) failed: {}, {}, {}{}",
+                        step + 1,
+                        report.ts_reason,
+                        report.snes_reason,
+                        report.ksp_reason,
+                        report.callback_error.as_ref().map(|e| format!(": {e}")).unwrap_or_default()
                     );
-                    if rank == 0 {
-                        run_json.write(&format!("failed: {why}"), step, start.elapsed().as_secs_f64())?;
+                    if planned.is_some() && report.callback_error.is_none() && cuts < MAX_CUTS {
+                        // back to the last accepted state, and try half the step
+                        u.copy_from(&u_prev)?;
+                        ts.set_time(t_prev)?;
+                        ts.clear_failure()?;
+                        cuts += 1;
+                        targets.push(t_prev + 0.5 * dt);
+                        if rank == 0 {
+                            eprintln!("porocontact: {why}; retrying with dt = {:.3e} s (cut {cuts} of at most {MAX_CUTS})", 0.5 * dt);
+                        }
+                        continue;
                     }
                     return Err(why.into());
                 }
-                None => {}
-            }
-            u_prev.copy_from(&u)?;
-            sim.borrow_mut().set_step_start(&u)?;
-            let report = ts.step()?;
-            let t = match &planned {
-                Some(_) => *targets.last().unwrap(),
-                None => ts.time()?,
-            };
-            let dt = t - t_prev;
-            if !report.converged {
-                let why = format!(
-                    "step {} (t = {t:.6e} s, dt = {dt:.3e} s) failed: {}, {}, {}{}",
-                    step + 1,
-                    report.ts_reason,
-                    report.snes_reason,
-                    report.ksp_reason,
-                    report.callback_error.as_ref().map(|e| format!(": {e}")).unwrap_or_default()
-                );
-                if planned.is_some() && report.callback_error.is_none() && cuts < MAX_CUTS {
-                    // back to the last accepted state, and try half the step
-                    u.copy_from(&u_prev)?;
-                    ts.set_time(t_prev)?;
-                    ts.clear_failure()?;
-                    cuts += 1;
-                    targets.push(t_prev + 0.5 * dt);
-                    if rank == 0 {
-                        eprintln!("porocontact: {why}; retrying with dt = {:.3e} s (cut {cuts} of at most {MAX_CUTS})", 0.5 * dt);
-                    }
-                    continue;
+                cuts = 0;
+                targets.pop();
+                step += 1;
+                // a NaN that got past the residual check (from the linear
+                // solver, say) ends the run here, not in the outputs
+                let norm = u.norm2()?;
+                if !norm.is_finite() {
+                    return Err(format!("step {step} (t = {t:.6e} s) gave a non-finite solution (2-norm {norm})").into());
                 }
-                if rank == 0 {
-                    run_json.write(&format!("failed: {why}"), step, start.elapsed().as_secs_f64())?;
+                let (newton, linear) = ts.iteration_counts()?;
+                let mut row = vec![
+                    step as f64,
+                    t,
+                    dt,
+                    (newton - newton_prev) as f64,
+                    (linear - linear_prev) as f64,
+                    start.elapsed().as_secs_f64(),
+                ];
+                (newton_prev, linear_prev) = (newton, linear);
+                // This rank's own writes of the step: the first failure
+                // skips the rest (so that the checkpoint never gets ahead of
+                // the history), and the ranks agree on it at the end.
+                let mut io: Result<(), Error> = Ok(());
+                if hooks.failure == Some((rank, step)) {
+                    io = Err(format!("POROCONTACT_INJECT_FAILURE: the outputs of step {step} fail on this rank (test hook)").into());
                 }
-                return Err(why.into());
-            }
-            cuts = 0;
-            targets.pop();
-            step += 1;
-            let (newton, linear) = ts.iteration_counts()?;
-            let mut row = vec![
-                step as f64,
-                t,
-                dt,
-                (newton - newton_prev) as f64,
-                (linear - linear_prev) as f64,
-                start.elapsed().as_secs_f64(),
-            ];
-            (newton_prev, linear_prev) = (newton, linear);
-            // TS updates `u` (the vector given to TSSetSolution) in place
-            let write_fields = (i + 1 == n_stages && match &planned {
-                Some(_) => targets.is_empty(),
-                None => t >= stage.until * (1.0 - 1e-12),
-            }) || (every > 0 && step % every == 0);
-            if let Some(ind) = &indenter {
-                let base = row.len();
-                let profile = contact_summary(&mut sim.borrow_mut(), &u, t, dt, ind, world, &mut row)?;
-                // row[base..]: u_n, u_s, F_n, F_s, ...
-                if let (Some(det), None) = (steady.as_mut(), &steady_state) {
-                    if let Some((fs, fn_)) = det.push(row[base + 1], row[base + 3], row[base + 2]) {
-                        steady_state = Some(serde_json::json!({
-                            "F_s": fs, "F_n": fn_, "u_s": row[base + 1], "time": t, "step": step,
-                            "window": det.distance, "tolerance": det.tolerance,
-                        }));
-                        if rank == 0 {
-                            eprintln!("porocontact: steady sliding at u_s = {:.4e} m (t = {t:.4e} s): F_s = {fs:.6e} N/m, F_n = {fn_:.6e} N/m", row[base + 1]);
+                // TS updates `u` (the vector given to TSSetSolution) in place
+                let write_fields = (i + 1 == n_stages
+                    && match &planned {
+                        Some(_) => targets.is_empty(),
+                        None => t >= stage.until * (1.0 - 1e-12),
+                    })
+                    || (every > 0 && step % every == 0);
+                let mut profile = None;
+                if let Some(ind) = &indenter {
+                    let base = row.len();
+                    profile = Some(contact_summary(&mut sim.borrow_mut(), &u, t, dt, ind, world, &mut row)?);
+                    // row[base..]: u_n, u_s, F_n, F_s, ...
+                    if let (Some(det), None) = (steady.as_mut(), &steady_state) {
+                        if let Some((fs, fn_)) = det.push(row[base + 1], row[base + 3], row[base + 2]) {
+                            steady_state = Some(serde_json::json!({
+                                "F_s": fs, "F_n": fn_, "u_s": row[base + 1], "time": t, "step": step,
+                                "window": det.distance, "tolerance": det.tolerance,
+                            }));
+                            if rank == 0 {
+                                eprintln!("porocontact: steady sliding at u_s = {:.4e} m (t = {t:.4e} s): F_s = {fs:.6e} N/m, F_n = {fn_:.6e} N/m", row[base + 1]);
+                            }
+                            stop = ind.stop_at_steady;
                         }
-                        stop = ind.stop_at_steady;
                     }
                 }
-                if (write_fields || stop) && rank == 0 {
-                    write_atomically(&out.join(format!("contact/step_{step:05}.csv")), profile.as_bytes())
-                        .map_err(|e| format!("cannot write the contact profile: {e}"))?;
+                post_step(&mut sim.borrow_mut(), &u, t, &sides, plate.as_ref(), world, &mut row)?;
+                if let Some(r) = &reference {
+                    let values = sim.borrow_mut().gather(&u)?;
+                    let (exact, be) = verification::decays(scene, t, step);
+                    let mut local = verification::squared_errors(&sim.borrow().disc, &values, r, exact).to_vec();
+                    if let Some(be) = be {
+                        local.extend_from_slice(&verification::squared_errors(&sim.borrow().disc, &values, r, be)[..2]);
+                    }
+                    let mut total = vec![0.0f64; local.len()];
+                    world.all_reduce_into(&local[..], &mut total[..], SystemOperation::sum());
+                    row.extend(total.iter().map(|v: &f64| v.sqrt()));
                 }
-            }
-            post_step(&mut sim.borrow_mut(), &u, t, &sides, plate.as_ref(), world, &mut row)?;
-            if let Some(r) = &reference {
-                let values = sim.borrow_mut().gather(&u)?;
-                let (exact, be) = verification::decays(scene, t, step);
-                let mut local = verification::squared_errors(&sim.borrow().disc, &values, r, exact).to_vec();
-                if let Some(be) = be {
-                    local.extend_from_slice(&verification::squared_errors(&sim.borrow().disc, &values, r, be)[..2]);
+                k += 1;
+                t_prev = t;
+                let output = write_fields || stop;
+                if rank == 0 && io.is_ok() {
+                    if let (Some(text), true) = (&profile, output) {
+                        io = write_atomically(&out.join(format!("contact/step_{step:05}.csv")), text.as_bytes())
+                            .map_err(|e| format!("cannot write the contact profile: {e}").into());
+                    }
                 }
-                let mut total = vec![0.0f64; local.len()];
-                world.all_reduce_into(&local[..], &mut total[..], SystemOperation::sum());
-                row.extend(total.iter().map(|v: &f64| v.sqrt()));
-            }
-            if rank == 0 {
-                history.push(&row)?;
-            }
-            k += 1;
-            t_prev = t;
-            if write_fields || stop {
-                writer.write_pieces(step, t, &mut sim.borrow_mut(), &u)?;
-                world.barrier();
-                writer.write_index(out)?;
-            }
-            if stop {
-                break 'stages;
+                if rank == 0 && io.is_ok() {
+                    io = history.push(&row).map_err(|e| format!("cannot write the history: {e}").into());
+                }
+                if output {
+                    let pieces = writer.write_pieces(step, t, &mut sim.borrow_mut(), &u);
+                    io = io.and(pieces);
+                    // every rank's piece is on disk (or its rank says why
+                    // not) before rank 0's index names it
+                    agreement.check(std::mem::replace(&mut io, Ok(())), 0)?;
+                    io = writer.write_index(out).map_err(Error::from);
+                }
+                let values = ckpt_gather.gather(&u)?;
+                if rank == 0 && io.is_ok() {
+                    let state = checkpoint::State {
+                        scene_hash: checkpoint::scene_hash(scene),
+                        ranks: size,
+                        step,
+                        time: t,
+                        stage: i,
+                        stage_steps: k,
+                        targets: targets.clone(),
+                        time_step: ts.time_step()?,
+                        steady_samples: steady.as_ref().map(|d| d.samples.clone()).unwrap_or_default(),
+                        steady_state: steady_state.clone(),
+                        outputs: writer.entries().to_vec(),
+                        wall_seconds: start.elapsed().as_secs_f64(),
+                        n_values: values.len(),
+                    };
+                    io = checkpoint::write(&ckpt_path, &state, &values).map_err(|e| format!("cannot write the checkpoint: {e}").into());
+                }
+                drop(values);
+                let signal = agreement.check(io, petsc::signals::pending())?;
+                if signal != 0 {
+                    stopped_by = signal;
+                    break 'stages;
+                }
+                if stop {
+                    break 'stages;
+                }
             }
         }
-    }
+        Ok(())
+    })();
+    // a failure that was not agreed on yet (a PETSc call that failed on one
+    // rank) is agreed on now, while every PETSc object is still alive: the
+    // solver's destructors are collective
+    let outcome = match outcome {
+        Err(e) if !e.is::<Shared>() => agreement.check(Err(e), 0).map(|_| ()),
+        o => o,
+    };
+
     let wall = start.elapsed().as_secs_f64();
-    if rank == 0 {
-        let status = if stop { "completed (steady state reached)" } else { "completed" };
-        run_json.write_with(status, step, wall, steady_state.as_ref())?;
+    if let Err(e) = outcome {
+        if rank == 0 {
+            // best effort: the folder may be what failed
+            let _ = run_json.write(&format!("failed: {e}"), step, wall);
+        }
+        return Err(e);
     }
+    if stopped_by != 0 {
+        let message = format!(
+            "stopped by {} after step {step} (t = {t_prev:.6e} s), with that step's outputs and checkpoint written: continue with `porocontact run {} --resume {}`",
+            petsc::signals::name(stopped_by),
+            options.scene_path.display(),
+            out.display()
+        );
+        if rank == 0 {
+            let _ = run_json.write(&format!("interrupted: {message}"), step, wall);
+        }
+        return Err(Shared::new((128 + stopped_by).min(255) as u8, message));
+    }
+    let status = if stop { "completed (steady state reached)" } else { "completed" };
+    agreement.check(if rank == 0 { run_json.write_with(status, step, wall, steady_state.as_ref()) } else { Ok(()) }, 0)?;
     Ok(RunSummary {
         steps: step,
         wall_seconds: wall,

@@ -11,6 +11,8 @@
 //! - [`assembly`]: the one assembly loop and the system TS solves;
 //! - [`solver`]: PETSc option defaults and field-split wiring;
 //! - [`driver`]: the time loop; [`output`]: history, fields, run.json;
+//! - [`checkpoint`]: the state a stopped run resumes from;
+//!   [`collective`]: how the ranks agree on failures and stop requests;
 //! - [`analytic`]: reference solutions (Terzaghi, Mandel, Hertz) for verification;
 //! - [`batch`]: many runs side by side, for [`sweep`] (parameter grids and
 //!   the paper's figures) and `study` (what accuracy costs).
@@ -19,6 +21,8 @@
 pub mod analytic;
 pub mod assembly;
 pub mod batch;
+pub mod checkpoint;
+pub mod collective;
 pub mod dofs;
 pub mod driver;
 pub mod fe;

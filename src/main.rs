@@ -1,31 +1,44 @@
 //! `porocontact`: command-line entry point.
 //!
 //! ```text
-//! porocontact run  SCENE.toml [--out DIR] [PETSc options]
+//! porocontact run  SCENE.toml [--out DIR | --resume DIR] [--force] [--memory-limit MiB] [PETSc options]
 //! porocontact plan SCENE.toml [PETSc options]
+//! porocontact sweep SWEEP.toml [--out DIR] [--force | --resume]
 //! ```
+//!
+//! Exit codes: 0 done; 1 a failure (a solve, a write, any rank); 2 refused
+//! input (the scene, the command line, a checkpoint of another scene, a
+//! scene that does not fit in memory); 128 + N stopped by signal N (130 for
+//! SIGINT, 143 for SIGTERM) with a checkpoint to resume from.
 #![forbid(unsafe_code)]
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::rc::Rc;
 
 use mpi::traits::*;
-use porocontact::{driver, petsc, scene::Scene};
+use porocontact::collective::{Agreement, Shared};
+use porocontact::driver::{self, MemoryLimit, RunOptions};
+use porocontact::{petsc, scene::Scene};
 
 const USAGE: &str = "usage:
-  porocontact run  SCENE.toml [--out DIR] [--force] [PETSc options]
+  porocontact run  SCENE.toml [--out DIR | --resume DIR] [--force] [--memory-limit MiB] [PETSc options]
   porocontact plan SCENE.toml [PETSc options]
   porocontact sweep SWEEP.toml [--out DIR] [--force | --resume]
 
-  run   solves the scene and writes DIR/run.json, DIR/history.csv and
-        DIR/fields.pvd (default DIR: out/<scene name>)
-  plan  prints the fields, unknown counts, loading program, time steps and
-        solver options a run would use, without solving
+  run   solves the scene and writes DIR/run.json, DIR/history.csv,
+        DIR/fields.pvd and a checkpoint after every step (default DIR:
+        out/<scene name>); SIGINT or SIGTERM stops it after the step in
+        progress, and `run SCENE --resume DIR` continues from there
+  plan  prints the fields, unknown counts, loading program, time steps,
+        solver options and memory estimate a run would use, without solving
   sweep runs a scene over a grid (variants x depths x velocities x friction
         coefficients) with the paper's steady-sliding or relaxation program,
         side by side, and writes sweep.csv and the figures (SVG) it names
   --force overwrites an output folder that holds an earlier run (refused
   otherwise); sweep --resume keeps the cases an earlier sweep completed.
+  --memory-limit MiB refuses a scene whose estimated memory is larger
+  (default: POROCONTACT_MEMORY_LIMIT_MIB, else the physical memory).
   PETSc options (e.g. -pc_type fieldsplit -ksp_monitor -log_view) are passed
   through; they override the scene's [solver] options.";
 
@@ -35,8 +48,10 @@ struct Cli {
     out: Option<PathBuf>,
     /// Overwrite an output folder that holds an earlier run.
     force: bool,
-    /// sweep: keep the completed cases of an earlier sweep.
+    /// sweep: keep the completed cases of an earlier sweep; run: continue
+    /// from the checkpoint in the output folder.
     resume: bool,
+    memory_limit: Option<f64>,
     petsc_args: Vec<String>,
 }
 
@@ -57,19 +72,40 @@ fn parse_cli(args: &[String]) -> Result<Cli, String> {
     let mut out = None;
     let mut force = false;
     let mut resume = false;
+    let mut memory_limit = None;
     let mut petsc_args = vec![args[0].clone()];
     while let Some(a) = it.next() {
         if a == "--force" {
             force = true;
         } else if a == "--resume" && command == "sweep" {
             resume = true;
+        } else if a == "--resume" && command == "run" {
+            let dir = PathBuf::from(it.next().ok_or("--resume needs the output folder of the run to continue")?);
+            if out.as_ref().is_some_and(|o| *o != dir) {
+                return Err("--resume DIR continues the run in DIR: give no other --out".into());
+            }
+            out = Some(dir);
+            resume = true;
         } else if a == "--out" {
-            out = Some(PathBuf::from(it.next().ok_or("--out needs a folder")?));
+            let dir = PathBuf::from(it.next().ok_or("--out needs a folder")?);
+            if resume && command == "run" && out.as_ref() != Some(&dir) {
+                return Err("--resume DIR continues the run in DIR: give no other --out".into());
+            }
+            out = Some(dir);
+        } else if a == "--memory-limit" {
+            let v = it.next().ok_or("--memory-limit needs a number of MiB")?;
+            match v.parse::<f64>() {
+                Ok(m) if m > 0.0 && m.is_finite() => memory_limit = Some(m),
+                _ => return Err(format!("--memory-limit {v} is not allowed: must be a number of MiB > 0")),
+            }
         } else {
             petsc_args.push(a.clone());
         }
     }
-    Ok(Cli { command, scene, out, force, resume, petsc_args })
+    if resume && force && command == "run" {
+        return Err("--resume continues the run in its folder and --force starts it afresh: give one of them".into());
+    }
+    Ok(Cli { command, scene, out, force, resume, memory_limit, petsc_args })
 }
 
 /// --out, or out/<scene file name>.
@@ -91,7 +127,12 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    // An earlier run's results are not overwritten by accident.
+    // An earlier run's results are not overwritten by accident (a resumed
+    // run continues them).
+    if cli.command == "run" && cli.resume && !output_folder(&cli).join("run.json").exists() {
+        eprintln!("porocontact: --resume {}: no run.json there, so no run to continue", output_folder(&cli).display());
+        return ExitCode::from(2);
+    }
     if cli.command != "plan" {
         let out = output_folder(&cli);
         let marker = if cli.command == "sweep" { "sweep.csv" } else { "run.json" };
@@ -135,6 +176,17 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    // A scene that would not fit is refused before anything is allocated
+    // or written (the same estimate and limit on every rank).
+    if cli.command == "run" {
+        let checked = MemoryLimit::resolve(cli.memory_limit).and_then(|limit| driver::check_memory(&scene, &limit));
+        if let Err(e) = checked {
+            if rank == 0 {
+                eprintln!("porocontact: {}: {e}", cli.scene.display());
+            }
+            return ExitCode::from(2);
+        }
+    }
     let code = {
         let petsc = match petsc::Petsc::init(&cli.petsc_args, "porocontact: poroelastic indentation\n") {
             Ok(p) => p,
@@ -143,16 +195,23 @@ fn main() -> ExitCode {
                 return ExitCode::from(1);
             }
         };
+        // after PETSc's own handlers, which they replace
+        if let Err(e) = petsc::signals::install() {
+            eprintln!("porocontact: cannot install the signal handlers: {e}");
+            return ExitCode::from(1);
+        }
         let version = petsc.version();
+        let agreement = Rc::new(Agreement::new(&world));
+        let out = output_folder(&cli);
         let result = match cli.command.as_str() {
             "plan" => driver::plan(&scene, &world).map(|_| None),
             _ => {
-                let out = output_folder(&cli);
-                driver::run(&scene, &out, &world, &version).map(|s| Some((s, out)))
+                let options = RunOptions { scene_path: &cli.scene, resume: cli.resume };
+                driver::run(&scene, &out, &world, &version, &options, agreement).map(Some)
             }
         };
         match result {
-            Ok(Some((summary, out))) => {
+            Ok(Some(summary)) => {
                 if rank == 0 {
                     println!(
                         "porocontact: {} steps in {:.2} s on {} rank(s); output in {}",
@@ -166,12 +225,24 @@ fn main() -> ExitCode {
                 ExitCode::SUCCESS
             }
             Ok(None) => ExitCode::SUCCESS,
-            Err(e) => {
-                if rank == 0 {
-                    eprintln!("porocontact: {e}");
+            Err(e) => match e.downcast_ref::<Shared>() {
+                // every rank knows: rank 0 says it once
+                Some(s) => {
+                    if rank == 0 {
+                        eprintln!("porocontact: {s}");
+                    }
+                    ExitCode::from(s.code)
                 }
-                ExitCode::from(1)
-            }
+                // only this rank knows (the run failed before the ranks
+                // could agree): say it, and end the other ranks too
+                None => {
+                    eprintln!("porocontact: rank {rank}: {e}");
+                    if world.size() > 1 {
+                        world.abort(1);
+                    }
+                    ExitCode::from(1)
+                }
+            },
         }
     };
     code

@@ -46,8 +46,9 @@ fn vtk_order(order: usize) -> Vec<usize> {
 impl FieldWriter {
     pub fn new(out: &Path, sim: &Simulation) -> Result<FieldWriter, Box<dyn std::error::Error>> {
         let disc = &sim.disc;
+        // created by the driver (rank 0), so that a failure to create it is
+        // agreed on before any rank goes on
         let dir = out.join("fields");
-        std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         let (e0, e1) = disc.dofs.elements;
         let mut all = Vec::new();
         let mut en = Vec::new();
@@ -86,6 +87,16 @@ impl FieldWriter {
             pending: None,
             surface_weight: disc.surface_weights(),
         })
+    }
+
+    /// The entries of fields.pvd so far (for a checkpoint).
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
+    }
+
+    /// Continue the time collection of an interrupted run.
+    pub fn resume(&mut self, entries: Vec<(f64, String)>) {
+        self.entries = entries;
     }
 
     /// Write the fields of state `u` at `time` as output number `index`.

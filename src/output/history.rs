@@ -20,6 +20,32 @@ impl History {
         History { path, columns, text }
     }
 
+    /// Continue the table of an interrupted run from its file, keeping the
+    /// rows of the first `steps` steps (a row written after the last
+    /// checkpoint is dropped: the resumed run computes that step again).
+    pub fn resume(path: PathBuf, columns: Vec<String>, steps: usize) -> Result<History, String> {
+        let old = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {} to continue it: {e}", path.display()))?;
+        let mut lines = old.lines();
+        let header = columns.join(",");
+        if lines.next() != Some(header.as_str()) {
+            return Err(format!("{} does not have this scene's columns ({header}): it belongs to another run", path.display()));
+        }
+        let mut text = header + "\n";
+        let mut rows = 0;
+        for line in lines.take(steps) {
+            if line.split(',').next().and_then(|s| s.parse::<usize>().ok()) != Some(rows + 1) {
+                break;
+            }
+            text.push_str(line);
+            text.push('\n');
+            rows += 1;
+        }
+        if rows != steps {
+            return Err(format!("{} has {rows} complete rows, but the checkpoint is at step {steps}: the folder was changed after the run stopped", path.display()));
+        }
+        Ok(History { path, columns, text })
+    }
+
     pub fn columns(&self) -> &[String] {
         &self.columns
     }

@@ -4,14 +4,15 @@
 //! KSP and PC, Viewer), each releasing its handle in `Drop`; every call returns
 //! `Result<_, PetscError>` with PETSc's message and the call site; array access
 //! goes through guards that pair each Get with its Restore; callbacks go
-//! through trampolines that catch panics. This is the only module with
-//! `unsafe` code.
+//! through trampolines that catch panics; the signal handlers for stop
+//! requests live here too. This is the only module with `unsafe` code.
 
 pub mod error;
 pub mod ffi;
 pub mod index_set;
 pub mod init;
 pub mod matrix;
+pub mod signals;
 pub mod ts;
 pub mod vector;
 pub mod viewer;
