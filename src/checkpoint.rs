@@ -8,7 +8,8 @@
 //! ```text
 //! porocontact checkpoint 1\n
 //! {"step": ..., ...}\n          the State below, as one line of JSON
-//! n_values little-endian f64    the solution, in node order
+//! n_values little-endian f64    the solution, in node order (in an
+//!                               adaptive stage, also the one before)
 //! ```
 //!
 //! Why every step: the history is rewritten after every step already, and
@@ -70,7 +71,10 @@ pub struct State {
     pub outputs: Vec<(f64, String)>,
     /// Wall time of the run so far, s (history's wall_seconds go on from it).
     pub wall_seconds: f64,
-    /// Length of the solution that follows.
+    /// In an adaptive stage: the time of the step before, whose solution
+    /// follows the last one (TSAdapt's next step depends on both).
+    pub previous_time: Option<f64>,
+    /// Number of values that follow.
     pub n_values: usize,
 }
 

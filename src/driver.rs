@@ -345,6 +345,19 @@ fn outcome<T>(r: &Result<T, Error>) -> Result<(), Error> {
     }
 }
 
+/// Set this rank's entries of `u` from values in node order.
+fn load_node_ordered(u: &mut Vector, node_order: &[i32], values: &[f64]) -> Result<(), Error> {
+    let (lo, hi) = u.ownership_range()?;
+    let mut owned = u.write()?;
+    for (&g, &v) in node_order.iter().zip(values) {
+        let g = g as usize;
+        if (lo..hi).contains(&g) {
+            owned[g - lo] = v;
+        }
+    }
+    Ok(())
+}
+
 /// The output folders, made by rank 0.
 fn make_folders(out: &Path, contact: bool) -> Result<(), Error> {
     let mut dirs = vec![out.to_path_buf(), out.join("fields"), out.join("checkpoint")];
@@ -415,28 +428,29 @@ pub fn run(
                     out.join("run.json").display()
                 ));
             }
-            if values.len() != node_order.len() {
-                return Err(format!("the checkpoint {} holds {} values, this scene has {}", ckpt.display(), values.len(), node_order.len()));
+            let expected = node_order.len() * if state.previous_time.is_some() { 2 } else { 1 };
+            if values.len() != expected {
+                return Err(format!("the checkpoint {} holds {} values, this scene needs {expected}", ckpt.display(), values.len()));
             }
             Ok((state, values))
         });
         agreement.check(read.as_ref().map(|_| ()).map_err(|e| Shared::new(2, e.clone())), 0)?;
-        let Ok((state, values)) = read else { unreachable!("the ranks agreed that none failed") };
-        let (lo, hi) = u.ownership_range()?;
-        let mut owned = u.write()?;
-        for (&g, &v) in node_order.iter().zip(&values) {
-            let g = g as usize;
-            if (lo..hi).contains(&g) {
-                owned[g - lo] = v;
-            }
-        }
-        drop(owned);
+        let Ok((state, mut values)) = read else { unreachable!("the ranks agreed that none failed") };
+        let previous = values.split_off(node_order.len());
+        load_node_ordered(&mut u, &node_order, &values)?;
         ts.set_time(state.time)?;
+        // TS is set up as in the original run, whose first step set it up:
+        // Theta keeps the solution history TSAdapt needs only when the
+        // adaptor at set-up is not "none"
+        ts.set_adapt_type(if scene.stage_times(0).is_some() { "none" } else { "basic" })?;
+        ts.set_up()?;
         start = Instant::now().checked_sub(Duration::from_secs_f64(state.wall_seconds)).unwrap_or(start);
-        Some(state)
+        Some((state, values, previous))
     } else {
         None
     };
+    let resumed_values = resumed.as_ref().map(|r| (r.1.clone(), r.2.clone()));
+    let resumed = resumed.map(|r| r.0);
 
     // Outputs (only now: a bad scene never gets this far).
     let indenter = scene.indenter.clone();
@@ -559,11 +573,29 @@ pub fn run(
                     ts.set_relative_tolerance(tol, tol * 1e-6)?;
                     // a failed solve makes TSAdapt retry with a smaller step
                     ts.set_max_snes_failures(MAX_CUTS as i32)?;
-                    let dt = match resuming {
-                        Some(s) => s.time_step,
-                        None => stage.first_step.unwrap_or(stage.until - t_prev),
-                    };
-                    ts.set_time_step(dt)?;
+                    match (resuming, &resumed_values) {
+                        (Some(s), Some((last, previous))) if s.previous_time.is_some() => {
+                            // TSAdapt's next step depends on the last two
+                            // solutions, which only TS holds: take the last
+                            // step again from the one before it (the same
+                            // solve), then put the stored solution back
+                            let t0 = s.previous_time.expect("checked");
+                            load_node_ordered(&mut u, &node_order, previous)?;
+                            ts.set_time(t0)?;
+                            ts.set_time_step(s.time - t0)?;
+                            sim.borrow_mut().set_step_start(&u)?;
+                            let report = ts.step()?;
+                            if !report.converged {
+                                return Err(format!("resuming: the repeat of step {} failed: {}, {}", s.step, report.ts_reason, report.snes_reason).into());
+                            }
+                            load_node_ordered(&mut u, &node_order, last)?;
+                            ts.set_time(s.time)?;
+                            ts.set_time_step(s.time_step)?;
+                            (newton_prev, linear_prev) = ts.iteration_counts()?;
+                        }
+                        (Some(s), _) => ts.set_time_step(s.time_step)?,
+                        _ => ts.set_time_step(stage.first_step.unwrap_or(stage.until - t_prev))?,
+                    }
                 }
             }
             // Scheduled steps are targets on a stack: a step whose Newton solve
@@ -708,14 +740,21 @@ pub fn run(
                     io = history.push(&row).map_err(|e| format!("cannot write the history: {e}").into());
                 }
                 if output {
-                    let pieces = writer.write_pieces(step, t, &mut sim.borrow_mut(), &u);
-                    io = io.and(pieces);
-                    // every rank's piece is on disk (or its rank says why
-                    // not) before rank 0's index names it
-                    agreement.check(std::mem::replace(&mut io, Ok(())), 0)?;
+                    io = io.and(writer.write_pieces(step, t, &mut sim.borrow_mut(), &u));
+                }
+                // Every rank's outputs of the step are on disk, or a rank says
+                // why not, before rank 0 indexes them (the pieces) and before
+                // the checkpoint says the step is done.
+                agreement.check(io, 0)?;
+                io = Ok(());
+                if output {
                     io = writer.write_index(out).map_err(Error::from);
                 }
-                let values = ckpt_gather.gather(&u)?;
+                // an adaptive stage also keeps the solution before (see the resume)
+                let mut values = ckpt_gather.gather(&u)?.to_vec();
+                if planned.is_none() {
+                    values.extend_from_slice(&ckpt_gather.gather(&u_prev)?);
+                }
                 if rank == 0 && io.is_ok() {
                     let state = checkpoint::State {
                         scene_hash: checkpoint::scene_hash(scene),
@@ -730,6 +769,7 @@ pub fn run(
                         steady_state: steady_state.clone(),
                         outputs: writer.entries().to_vec(),
                         wall_seconds: start.elapsed().as_secs_f64(),
+                        previous_time: planned.is_none().then_some(t - dt),
                         n_values: values.len(),
                     };
                     io = checkpoint::write(&ckpt_path, &state, &values).map_err(|e| format!("cannot write the checkpoint: {e}").into());

@@ -456,6 +456,15 @@ pub fn geometric_ratio(span: f64, first: f64, n: usize) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// A number as a user would write it: 1e300, not three hundred digits.
+fn show(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e7).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 fn line_of(text: &str, byte: usize) -> usize {
     // bytes, not a str slice: a span need not fall on a character boundary
     text.as_bytes()[..byte.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
@@ -485,10 +494,27 @@ fn key_of_error(text: &str, span: std::ops::Range<usize>, message: &str) -> Stri
     let line_no = line_of(text, span.start);
     let mut table = String::new();
     let mut key = String::new();
+    // [[name]] headers seen so far, for the index of an array of tables
+    let mut arrays: Vec<(String, usize)> = Vec::new();
     for (i, line) in text.lines().enumerate().take(line_no) {
-        let l = line.trim();
+        let l = line.split('#').next().unwrap_or("").trim();
         if l.starts_with('[') {
-            table = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            let name = l.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            table = if l.starts_with("[[") {
+                let n = match arrays.iter_mut().find(|(a, _)| *a == name) {
+                    Some((_, n)) => {
+                        *n += 1;
+                        *n
+                    }
+                    None => {
+                        arrays.push((name.clone(), 0));
+                        0
+                    }
+                };
+                format!("{name}[{n}]")
+            } else {
+                name
+            };
             key.clear();
         } else if i + 1 == line_no {
             if let Some((k, _)) = l.split_once('=') {
@@ -718,7 +744,7 @@ mod raw {
             if x.is_finite() && ok(x) {
                 Ok(x)
             } else {
-                self.err(key, v.span(), format!("value {x} is not allowed: must be {allowed}"))
+                self.err(key, v.span(), format!("value {} is not allowed: must be {allowed}", show(x)))
             }
         }
 
@@ -741,7 +767,7 @@ mod raw {
                 return self.err(
                     key,
                     v.span(),
-                    format!("[{a}, {b}] is not an interval: must be [min, max] with min < max ({unit})"),
+                    format!("[{}, {}] is not an interval: must be [min, max] with min < max ({unit})", show(a), show(b)),
                 );
             }
             Ok([a, b])
@@ -754,10 +780,10 @@ mod raw {
             }
             for (i, Pair(p)) in pts.iter().enumerate() {
                 if !(p[0].is_finite() && p[1].is_finite()) || p[0] < 0.0 {
-                    return self.err(key, v.span(), format!("point {i} = [{}, {}]: times must be finite and >= 0, values finite", p[0], p[1]));
+                    return self.err(key, v.span(), format!("point {i} = [{}, {}]: times must be finite and >= 0, values finite", show(p[0]), show(p[1])));
                 }
                 if i > 0 && p[0] < pts[i - 1].0[0] {
-                    return self.err(key, v.span(), format!("point {i}: times must not decrease ({} after {})", p[0], pts[i - 1].0[0]));
+                    return self.err(key, v.span(), format!("point {i}: times must not decrease ({} after {})", show(p[0]), show(pts[i - 1].0[0])));
                 }
             }
             Ok(super::Program {
@@ -955,7 +981,7 @@ mod raw {
                     };
                     if window[0] < mesh.x[0] || window[1] > mesh.x[1] {
                         let span = ind.window.as_ref().map(|w| w.span()).unwrap_or(ind.radius.span());
-                        return c.err("indenter.window", span, format!("[{}, {}] is not inside the mesh [{}, {}]: widen mesh.x or narrow the window", window[0], window[1], mesh.x[0], mesh.x[1]));
+                        return c.err("indenter.window", span, format!("[{}, {}] is not inside the mesh [{}, {}]: widen mesh.x or narrow the window", show(window[0]), show(window[1]), mesh.x[0], mesh.x[1]));
                     }
                     if boundary.top.solid != super::SolidBc::Free {
                         return c.err("boundary.top.solid", b.top.solid.span(), "must be \"free\" under an indenter (the contact forces act there)".into());
@@ -1040,7 +1066,7 @@ mod raw {
             for (key, f, d, v) in [("mesh.fine_x", fine_x, x, &self.fine_x), ("mesh.fine_y", fine_y, y, &self.fine_y)] {
                 if f[0] < d[0] || f[1] > d[1] {
                     let span = v.as_ref().map(|s| s.span()).unwrap_or(0..0);
-                    return c.err(key, span, format!("[{}, {}] is not inside the domain [{}, {}]", f[0], f[1], d[0], d[1]));
+                    return c.err(key, span, format!("[{}, {}] is not inside the domain [{}, {}]", show(f[0]), show(f[1]), show(d[0]), show(d[1])));
                 }
             }
             let fine = (fine_x[1] - fine_x[0]).min(fine_y[1] - fine_y[0]);
