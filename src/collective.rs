@@ -56,7 +56,8 @@ impl fmt::Display for Shared {
 impl std::error::Error for Shared {}
 
 impl Shared {
-    pub fn new(code: u8, message: impl Into<String>) -> Error {
+    /// A shared error, boxed as the driver returns it.
+    pub fn error(code: u8, message: impl Into<String>) -> Error {
         Box::new(Shared { code, message: message.into() })
     }
 }
@@ -87,7 +88,7 @@ impl Agreement {
         if self.size == 1 {
             return match local {
                 Ok(()) => Ok(signal),
-                Err(e) => Err(Shared::new(exit_code(&e), e.to_string())),
+                Err(e) => Err(Shared::error(exit_code(&e), e.to_string())),
             };
         }
         let failed = local.is_err();
@@ -112,7 +113,7 @@ impl Agreement {
         root.broadcast_into(&mut text[..]);
         let message = String::from_utf8_lossy(&text).into_owned();
         let message = if all_failed { message } else { format!("rank {first}: {message}") };
-        Err(Shared::new(code as u8, message))
+        Err(Shared::error(code as u8, message))
     }
 
     /// The allreduce of an agreement, non-blocking so that a failed rank can

@@ -341,7 +341,7 @@ impl Hooks {
 fn outcome<T>(r: &Result<T, Error>) -> Result<(), Error> {
     match r {
         Ok(_) => Ok(()),
-        Err(e) => Err(Shared::new(exit_code(e), e.to_string())),
+        Err(e) => Err(Shared::error(exit_code(e), e.to_string())),
     }
 }
 
@@ -385,7 +385,7 @@ pub fn run(
     let rank = world.rank() as usize;
     let size = world.size() as usize;
     // the same environment on every rank: every rank refuses alike
-    let hooks = Hooks::from_env().map_err(|e| Shared::new(2, e))?;
+    let hooks = Hooks::from_env().map_err(|e| Shared::error(2, e))?;
     let comm = petsc::comm_world();
     let disc = Discretization::new(scene.clone(), rank, size);
     let counts = unknowns(&disc);
@@ -434,7 +434,7 @@ pub fn run(
             }
             Ok((state, values))
         });
-        agreement.check(read.as_ref().map(|_| ()).map_err(|e| Shared::new(2, e.clone())), 0)?;
+        agreement.check(read.as_ref().map(|_| ()).map_err(|e| Shared::error(2, e.clone())), 0)?;
         let Ok((state, mut values)) = read else { unreachable!("the ranks agreed that none failed") };
         let previous = values.split_off(node_order.len());
         load_node_ordered(&mut u, &node_order, &values)?;
@@ -494,7 +494,7 @@ pub fn run(
     }
     let history_path = out.join("history.csv");
     let history = match (&resumed, rank) {
-        (Some(state), 0) => History::resume(history_path, columns, state.step).map_err(|e| Shared::new(2, e)),
+        (Some(state), 0) => History::resume(history_path, columns, state.step).map_err(|e| Shared::error(2, e)),
         _ => Ok(History::new(history_path, columns)),
     };
     agreement.check(outcome(&history), 0)?;
@@ -813,7 +813,7 @@ pub fn run(
         if rank == 0 {
             let _ = run_json.write(&format!("interrupted: {message}"), step, wall);
         }
-        return Err(Shared::new((128 + stopped_by).min(255) as u8, message));
+        return Err(Shared::error((128 + stopped_by).min(255) as u8, message));
     }
     let status = if stop { "completed (steady state reached)" } else { "completed" };
     agreement.check(if rank == 0 { run_json.write_with(status, step, wall, steady_state.as_ref()) } else { Ok(()) }, 0)?;

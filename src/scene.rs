@@ -1074,7 +1074,7 @@ mod raw {
             // Count the fine box's elements before building any axis: a tiny
             // h_min in a long box would otherwise allocate the axis first.
             let fine_cells = ((fine_x[1] - fine_x[0]) / h_min).ceil() * ((fine_y[1] - fine_y[0]) / h_min).ceil();
-            if !(fine_cells <= 20e6) {
+            if fine_cells.is_nan() || fine_cells > 20e6 {
                 return c.err("mesh.h_min", self.h_min.span(), format!("value {h_min} gives {fine_cells:.3e} elements in the fine box alone: at most 20000000 are allowed"));
             }
             let growth = match &self.growth {

@@ -158,7 +158,7 @@ fn a_real_sigterm_or_sigint_stops_after_the_step_in_progress() {
     for (ranks, signal, code) in [(1, "-INT", 130), (1, "-TERM", 143), (2, "-TERM", 0)] {
         let (path, out) = setup(&format!("rel_signal_{ranks}_{}", &signal[1..]), &long);
         let inner = command(ranks);
-        let mut child = Command::new(inner.get_program())
+        let child = Command::new(inner.get_program())
             .args(inner.get_args())
             .envs(inner.get_envs().filter_map(|(k, v)| Some((k, v?))))
             .args(run_args(&path, &out, &[]))
