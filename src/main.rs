@@ -129,9 +129,23 @@ fn main() -> ExitCode {
     };
     // An earlier run's results are not overwritten by accident (a resumed
     // run continues them).
-    if cli.command == "run" && cli.resume && !output_folder(&cli).join("run.json").exists() {
-        eprintln!("porocontact: --resume {}: no run.json there, so no run to continue", output_folder(&cli).display());
-        return ExitCode::from(2);
+    if cli.command == "run" && cli.resume {
+        let out = output_folder(&cli);
+        let status = std::fs::read_to_string(out.join("run.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["status"].as_str().map(String::from));
+        match status {
+            None => {
+                eprintln!("porocontact: --resume {}: no run.json there, so no run to continue", out.display());
+                return ExitCode::from(2);
+            }
+            Some(s) if s.starts_with("completed") => {
+                eprintln!("porocontact: --resume {}: that run is {s}: nothing to continue (--force runs it again)", out.display());
+                return ExitCode::from(2);
+            }
+            Some(_) => {}
+        }
     }
     if cli.command != "plan" {
         let out = output_folder(&cli);

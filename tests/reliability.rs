@@ -202,6 +202,10 @@ fn resume_refuses_another_scene_and_a_folder_without_a_checkpoint() {
     std::fs::write(&other, column().replace("# Terzaghi", "# A comment changed; Terzaghi")).unwrap();
     let o = porocontact_env(1, &["run", other.to_str().unwrap(), "--resume", out.to_str().unwrap()], &[]);
     assert!(o.status.success(), "{}", text(&o));
+    // a completed run has nothing to continue
+    let o = porocontact_env(1, &["run", path.to_str().unwrap(), "--resume", out.to_str().unwrap()], &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("nothing to continue"), "{}", text(&o));
     // no run there at all
     let empty = workdir("rel_refuse_empty");
     let o = porocontact_env(1, &["run", path.to_str().unwrap(), "--resume", empty.to_str().unwrap()], &[]);
