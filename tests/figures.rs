@@ -82,10 +82,23 @@ fn friction_slows_the_shear_relaxation_towards_the_normal_one() {
     // the plateau and the relaxation time grow with mu (paper Figs. 8, 9)
     assert!(ratio[0] < ratio[1] && ratio[1] < ratio[2], "{ratio:?}");
     assert!(half[0] < half[1] && half[1] < half[2], "{half:?}");
-    // large mu: F_s relaxes like F_n. Measured at R/30 on the full domain,
-    // mu = 2: 0.766 against F_n's 0.672 (VERIFICATION.md explains the gap,
-    // the paper has both at 0.694); within 20 % of F_n's plateau
+    // large mu: F_s relaxes like F_n (measured at R/30 on the full domain,
+    // mu = 2: 0.766 against F_n's 0.672; the paper has both at 0.694)
     assert!((ratio[2] - fn_ratio).abs() < 0.2 * fn_ratio, "mu = 2: {} vs F_n {fn_ratio}", ratio[2]);
+    // With the contact stuck, the plateau is the ratio of this geometry's
+    // drained and undrained shear stiffnesses, which is not the normal one:
+    // the same shear on the elastic control (nu = 0.28) and the undrained
+    // one (k = 0). Measured at R/30 on the full domain: 30.24/38.87 = 0.778
+    // against the relaxation's 0.766; within 3 %
+    let elastic = "set = { material = { model = \"elastic\" } }\nunset = [\"material.permeability\", \"material.fluid_viscosity\", \"boundary.left.fluid\", \"boundary.right.fluid\", \"boundary.bottom.fluid\", \"boundary.top.fluid\"]\n";
+    let (_, limits) = sweep(
+        "fig9_limits",
+        "relax.toml",
+        &format!("program = \"relaxation\"\ndepths = [3.0e-3]\nvelocities = [5.0e-1]\nfrictions = [2.0]\ndistance = 2.0e-3\nsteps = 8\nhold = 1.0\nhold_steps = 2\nplots = []\n[[variant]]\nlabel = \"undrained\"\nset = {{ \"material.permeability\" = 0.0 }}\n[[variant]]\nlabel = \"drained\"\n{elastic}"),
+    );
+    let stuck = num(&limits[1], "Fs_hold") / num(&limits[0], "Fs_hold");
+    eprintln!("stuck shear: F_s drained / undrained = {stuck:.4} against the relaxation plateau {:.4}", ratio[2]);
+    assert!((ratio[2] - stuck).abs() < 0.03 * stuck, "mu = 2: plateau {} vs elastic limits {stuck}", ratio[2]);
     // small mu: the drained gel's inward surface displacement reverses the
     // slip under half the contact, and F_s nearly vanishes (measured 0.049
     // at R/30 on the full domain; the paper's ABAQUS penalty stick gives 0.2)
