@@ -21,7 +21,8 @@ fn scenes() -> Vec<(String, String)> {
     let mut out: Vec<(String, String)> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml") && !p.file_name().unwrap().to_string_lossy().starts_with("sweep"))
+        // sweep_*.toml and study_*.toml are batch files, not scenes
+        .filter(|p| p.extension().is_some_and(|e| e == "toml") && !["sweep", "study"].iter().any(|b| p.file_name().unwrap().to_string_lossy().starts_with(b)))
         .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read_to_string(&p).unwrap()))
         .collect();
     out.sort();

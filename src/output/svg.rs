@@ -73,13 +73,13 @@ impl Plot {
         }
         // round the value range out to "nice" ticks (1, 2 or 5 times 10^k)
         let ystep = if self.log_y { 1.0 } else { nice_step((y1 - y0) / 6.0) };
-        y0 = (y0 / ystep - 1e-9).floor() * ystep;
-        y1 = (y1 / ystep + 1e-9).ceil() * ystep;
+        y0 = (y0 / ystep + 1e-9).floor() * ystep;
+        y1 = (y1 / ystep - 1e-9).ceil() * ystep;
         let mut xticks = Vec::new();
         if !self.log_x {
             let xstep = nice_step((x1 - x0) / 5.0);
-            x0 = (x0 / xstep - 1e-9).floor() * xstep;
-            x1 = (x1 / xstep + 1e-9).ceil() * xstep;
+            x0 = (x0 / xstep + 1e-9).floor() * xstep;
+            x1 = (x1 / xstep - 1e-9).ceil() * xstep;
             let mut x = x0;
             while x <= x1 + 1e-9 * xstep {
                 xticks.push(if x.abs() < 1e-9 * xstep { 0.0 } else { x });
