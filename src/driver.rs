@@ -473,6 +473,12 @@ pub fn run(
         columns.push(format!("reaction_x_{}", s.name()));
         columns.push(format!("reaction_y_{}", s.name()));
     }
+    // the pore-pressure range: a bounded, oscillation-free field is a check
+    // of every hard case (a spurious undershoot shows first here)
+    if scene.material.has_pressure() {
+        columns.push("p_min".into());
+        columns.push("p_max".into());
+    }
     if plate.is_some() {
         columns.push("plate_displacement".into());
         columns.push("plate_force".into());
@@ -843,6 +849,23 @@ fn post_step(
     }
     let values = sim.gather(u)?;
     let disc = &sim.disc;
+    let (e0, e1) = disc.dofs.elements;
+    let mut lv = vec![0.0; disc.n_loc];
+    if disc.with_pressure {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..e1 - e0 {
+            disc.physical_values(k, &values, &mut lv);
+            for &p in &lv[2 * disc.re.n_u..] {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        let (mut glo, mut ghi) = (0.0, 0.0);
+        world.all_reduce_into(&lo, &mut glo, SystemOperation::min());
+        world.all_reduce_into(&hi, &mut ghi, SystemOperation::max());
+        row.push(glo);
+        row.push(ghi);
+    }
     let mut local = Vec::new();
     if plate.is_some() {
         let (index, _) = disc.dofs.plate.expect("plate scene has a plate unknown");
@@ -853,8 +876,6 @@ fn post_step(
         local.push(v);
     }
     // probes: evaluated by the rank that owns the element containing the point
-    let (e0, e1) = disc.dofs.elements;
-    let mut lv = vec![0.0; disc.n_loc];
     for p in &disc.scene.output.probes {
         let mut vals = [0.0; 3];
         if let Some(e) = disc.mesh.locate(p.x, p.y) {
