@@ -29,7 +29,12 @@ fn both_ranks(name: &str, scene: &str) -> Vec<Row> {
     // iteration counts may differ by one where a residual ends near the
     // tolerance; forces are compared relative to F_n (a zero F_s is round-off)
     let f_max = one.iter().map(|r| r["F_n"].abs()).fold(0.0, f64::max);
-    for k in one[0].keys().filter(|k| !["wall_seconds", "linear_iterations", "newton_iterations"].contains(&k.as_str())) {
+    // a node exactly on the friction cone may count as stuck on one and
+    // slipping on the other (its traction is the same either way)
+    for (a, b) in one.iter().zip(&two).filter(|(a, _)| a.contains_key("n_stick")) {
+        assert!((a["n_stick"] - b["n_stick"]).abs() <= 1.0, "{name}: n_stick {} vs {}", a["n_stick"], b["n_stick"]);
+    }
+    for k in one[0].keys().filter(|k| !["wall_seconds", "linear_iterations", "newton_iterations", "n_stick"].contains(&k.as_str())) {
         let mut scale = one.iter().map(|r| r[k].abs()).fold(1e-300, f64::max);
         if k.starts_with("F_") || k.starts_with("reaction_") {
             scale = scale.max(f_max);
