@@ -497,6 +497,9 @@ pub struct Simulation {
     /// Test hook (POROCONTACT_INJECT_NAN): put a NaN into this rank's
     /// residual, as a bad value in one rank's assembly would.
     pub inject_nan: bool,
+    /// Added to Newton's initial guess (the last solution) at the next step:
+    /// the driver's predictor, u_n + (dt/dt_(n-1)) (u_n - u_(n-1)).
+    pub guess_increment: Option<Vector>,
 }
 
 impl Simulation {
@@ -517,6 +520,7 @@ impl Simulation {
         Ok(Simulation {
             agreement,
             inject_nan: false,
+            guess_increment: None,
             u_old: Vec::new(),
             schur_pre,
             linear,
@@ -579,6 +583,13 @@ fn check_finite(values: &[f64], what: &str) -> Result<(), CallbackError> {
 }
 
 impl ImplicitSystem for Simulation {
+    fn initial_guess(&mut self, x: &mut Vector) -> Result<(), CallbackError> {
+        if let Some(d) = &self.guess_increment {
+            x.axpy(1.0, d)?;
+        }
+        Ok(())
+    }
+
     fn residual(&mut self, t: f64, dt: f64, u: &Vector, u_t: &Vector, f: &mut Vector) -> Result<(), CallbackError> {
         let ug = self.scatter.gather(u)?.to_vec();
         let utg = self.scatter_t.gather(u_t)?;

@@ -74,6 +74,11 @@ pub struct State {
     /// In an adaptive stage: the time of the step before, whose solution
     /// follows the last one (TSAdapt's next step depends on both).
     pub previous_time: Option<f64>,
+    /// In a scheduled stage of a contact scene: the last step's size; the
+    /// solution before it is stored too (the predictor of the next step
+    /// extrapolates from both).
+    #[serde(default)]
+    pub last_dt: Option<f64>,
     /// Number of values that follow.
     pub n_values: usize,
 }

@@ -428,7 +428,7 @@ pub fn run(
                     out.join("run.json").display()
                 ));
             }
-            let expected = node_order.len() * if state.previous_time.is_some() { 2 } else { 1 };
+            let expected = node_order.len() * if state.previous_time.is_some() || state.last_dt.is_some() { 2 } else { 1 };
             if values.len() != expected {
                 return Err(format!("the checkpoint {} holds {} values, this scene needs {expected}", ckpt.display(), values.len()));
             }
@@ -523,6 +523,15 @@ pub fn run(
     let (mut newton_prev, mut linear_prev) = (0, 0);
     let user_adapt = petsc::Options::has("-ts_adapt_type")?;
     let mut u_prev = u.duplicate()?;
+    // The predictor of contact steps: Newton starts from the last step's
+    // trend, u_n + (dt/dt_(n-1)) (u_n - u_(n-1)), instead of u_n. With the
+    // contact set moving steadily (sliding, relaxation) this halves the
+    // Newton iterations and so the factorizations (BENCHMARKS.md). It is
+    // skipped where the trend says nothing: in adaptive stages (TSAdapt
+    // picks dt inside TS), after a kink of the loading programs, when the
+    // step grows more than twice, and on a retry after a failed step.
+    let kinks: Vec<f64> = scene.indenter.as_ref().map(|ind| ind.depth.breakpoints().chain(ind.shear.breakpoints()).collect()).unwrap_or_default();
+    let mut last_dt: Option<f64> = None;
     let mut steady = scene.indenter.as_ref().and_then(|ind| {
         ind.steady_distance.map(|d| SteadyDetector { distance: d, tolerance: ind.steady_tolerance, samples: Vec::new() })
     });
@@ -607,6 +616,12 @@ pub fn run(
             // Scheduled steps are targets on a stack: a step whose Newton solve
             // fails is retried as two halves (up to MAX_CUTS times in a row),
             // with the reason logged; adaptive stages leave that to TSAdapt.
+            if let (Some(s), Some((_, previous))) = (resuming, &resumed_values) {
+                if s.last_dt.is_some() {
+                    load_node_ordered(&mut u_prev, &node_order, previous)?;
+                    last_dt = s.last_dt;
+                }
+            }
             let mut targets: Vec<f64> = match resuming {
                 Some(s) => s.targets.clone(),
                 None => planned.iter().flatten().rev().copied().collect(),
@@ -638,6 +653,30 @@ pub fn run(
                     std::process::abort();
                 }
                 sim.borrow_mut().inject_nan = hooks.nan == Some((rank, step + 1));
+                let guess = match (&planned, &indenter, last_dt, targets.last()) {
+                    (Some(_), Some(_), Some(h), Some(&target)) if cuts == 0 => {
+                        let ratio = (target - t_prev) / h;
+                        let kink = kinks.iter().any(|&k| (k - t_prev).abs() <= 1e-9 * k.abs().max(1e-3));
+                        (ratio <= 2.0 && !kink).then_some(ratio)
+                    }
+                    _ => None,
+                };
+                {
+                    let mut s = sim.borrow_mut();
+                    if guess.is_some() && s.guess_increment.is_none() {
+                        s.guess_increment = Some(u.duplicate()?);
+                    }
+                    if let Some(d) = s.guess_increment.as_mut() {
+                        match guess {
+                            Some(ratio) => {
+                                d.copy_from(&u)?;
+                                d.axpy(-1.0, &u_prev)?;
+                                d.scale(ratio)?;
+                            }
+                            None => d.set_all(0.0)?,
+                        }
+                    }
+                }
                 u_prev.copy_from(&u)?;
                 sim.borrow_mut().set_step_start(&u)?;
                 let report = ts.step()?;
@@ -673,6 +712,7 @@ pub fn run(
                 cuts = 0;
                 targets.pop();
                 step += 1;
+                last_dt = planned.is_some().then_some(dt);
                 // a NaN that got past the residual check (from the linear
                 // solver, say) ends the run here, not in the outputs
                 let norm = u.norm2()?;
@@ -756,9 +796,12 @@ pub fn run(
                 if output {
                     io = writer.write_index(out).map_err(Error::from);
                 }
-                // an adaptive stage also keeps the solution before (see the resume)
+                // an adaptive stage also keeps the solution before (see the
+                // resume), and so does a contact scene's scheduled stage (the
+                // predictor)
+                let predictor_state = planned.is_some() && indenter.is_some();
                 let mut values = ckpt_gather.gather(&u)?.to_vec();
-                if planned.is_none() {
+                if planned.is_none() || predictor_state {
                     values.extend_from_slice(&ckpt_gather.gather(&u_prev)?);
                 }
                 if rank == 0 && io.is_ok() {
@@ -776,6 +819,7 @@ pub fn run(
                         outputs: writer.entries().to_vec(),
                         wall_seconds: start.elapsed().as_secs_f64(),
                         previous_time: planned.is_none().then_some(t - dt),
+                        last_dt: last_dt.filter(|_| predictor_state),
                         n_values: values.len(),
                     };
                     io = checkpoint::write(&ckpt_path, &state, &values).map_err(|e| format!("cannot write the checkpoint: {e}").into());

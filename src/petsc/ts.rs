@@ -44,6 +44,11 @@ pub trait ImplicitSystem {
         shift: f64,
         jac: &mut Mat,
     ) -> std::result::Result<(), CallbackError>;
+    /// Change Newton's initial guess `x` (on entry: the last solution).
+    fn initial_guess(&mut self, x: &mut Vector) -> std::result::Result<(), CallbackError> {
+        let _ = x;
+        Ok(())
+    }
 }
 
 struct Context {
@@ -183,6 +188,14 @@ unsafe extern "C" fn ijacobian_trampoline(
     report(ctx, result, "jacobian")
 }
 
+unsafe extern "C" fn guess_trampoline(_snes: ffi::SNES, x: ffi::Vec, ctx: *mut c_void) -> ffi::PetscErrorCode {
+    // SAFETY: as in ifunction_trampoline (the same context).
+    let ctx = unsafe { &mut *(ctx as *mut Context) };
+    let mut x = Vector::borrowed(x);
+    let result = catch_unwind(AssertUnwindSafe(|| ctx.system.borrow_mut().initial_guess(&mut x)));
+    report(ctx, result, "initial guess")
+}
+
 /// Turn a callback's outcome into a PETSc error code, keeping the message.
 fn report(
     ctx: &mut Context,
@@ -255,6 +268,11 @@ impl Ts {
             ctx_ptr
         ))?;
         call!(TSSetExactFinalTime(ts.raw, ffi::TS_EXACTFINALTIME_MATCHSTEP))?;
+        // SNESSolve calls this on the guess it starts from (Theta's stage
+        // vector, holding the last solution): the system may predict better
+        let mut snes: ffi::SNES = std::ptr::null_mut();
+        call!(TSGetSNES(ts.raw, &mut snes))?;
+        call!(SNESSetComputeInitialGuess(snes, Some(guess_trampoline), ctx_ptr))?;
         // A failed step is reported through the converged reason, not an abort,
         // so that the driver can say why and stop cleanly.
         call!(TSSetErrorIfStepFails(ts.raw, ffi::PETSC_FALSE))?;

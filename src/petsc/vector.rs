@@ -110,6 +110,11 @@ impl Vector {
         Ok(d)
     }
 
+    /// self *= alpha
+    pub fn scale(&mut self, alpha: f64) -> Result<()> {
+        call!(VecScale(self.raw, alpha))
+    }
+
     /// self += alpha x
     pub fn axpy(&mut self, alpha: f64, x: &Vector) -> Result<()> {
         call!(VecAXPY(self.raw, alpha, x.raw))
