@@ -326,13 +326,21 @@ fn write_report(out: &Path, outputs: &[String], rows: &[Row], reference: &[f64],
         log_y: true,
         series: Vec::new(),
         vlines: Vec::new(),
+        annotations: Vec::new(),
         notes: Vec::new(),
     };
     for (j, o) in outputs.iter().enumerate() {
         report.push_str(&format!("  {o}: reference {:.6e} ({})\n", reference[j], notes[j]));
         let mut pts: Vec<(f64, f64)> = rows.iter().filter(|r| r.status == "completed").map(|r| (r.wall, err(r, j).max(1e-16))).collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        plot.series.push(Series { label: o.clone(), points: pts, dashed: false, markers: true, colour: None });
+        // a scatter: the settings are not one sequence
+        plot.series.push(Series { label: o.clone(), points: pts, dashed: false, markers: true, line: false, colour: None });
+        if j == 0 {
+            // name each setting at its point of the first (key) output
+            for r in rows.iter().filter(|r| r.status == "completed") {
+                plot.annotations.push((r.wall, err(r, j).max(1e-16), r.label.split(',').next().unwrap_or_default().to_string()));
+            }
+        }
         match cheapest(&|r| err(r, j) <= tol) {
             Some(r) => report.push_str(&format!("    cheapest within {tol}: {} (error {:.2e}, {:.1} s)\n", r.label, err(r, j), r.wall)),
             None => report.push_str(&format!("    no setting is within {tol}\n")),
@@ -349,11 +357,7 @@ fn write_report(out: &Path, outputs: &[String], rows: &[Row], reference: &[f64],
     }
     let walls: Vec<f64> = rows.iter().filter(|r| r.status == "completed").map(|r| r.wall).collect();
     let (t0, t1) = (walls.iter().copied().fold(f64::INFINITY, f64::min), walls.iter().copied().fold(0.0, f64::max));
-    plot.series.push(Series { label: format!("tolerance {tol}"), points: vec![(t0, tol), (t1, tol)], dashed: true, markers: false, colour: Some(7) });
-    // the settings' times, to read the front by
-    for r in rows.iter().filter(|r| r.status == "completed") {
-        plot.notes.push(format!("{}: {:.0} s", r.label, r.wall));
-    }
+    plot.series.push(Series { label: format!("tolerance {tol}"), points: vec![(t0, tol), (t1, tol)], dashed: true, markers: false, line: true, colour: Some(7) });
     write_atomically(&out.join("front.svg"), plot.render().as_bytes())?;
     let mut summary = report.clone();
     summary.push_str("\nsetting, wall s, unknowns, max error\n");

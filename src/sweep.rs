@@ -568,6 +568,7 @@ fn plot_fs_vs_vs(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         log_y: false,
         series: Vec::new(),
         vlines: Vec::new(),
+        annotations: Vec::new(),
         notes: vec!["dotted: peak V_smax".into(), "dashed: paper's fit".into(), "2.18/(u_n + 1.03) mm/s".into()],
     };
     let mut peaks = String::from("variant,u_n,V_smax,V_smax_paper_fit,Pe_1_at_peak\n");
@@ -588,7 +589,7 @@ fn plot_fs_vs_vs(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
             plot.vlines.push(VLine { x: vp, series: plot.series.len(), dashed: false });
         }
         plot.vlines.push(VLine { x: fit, series: plot.series.len(), dashed: true });
-        plot.series.push(Series { label, points: xy, dashed: false, markers: true, colour: None });
+        plot.series.push(Series { label, points: xy, dashed: false, markers: true, line: true, colour: None });
     }
     write_atomically(&out.join("peaks.csv"), peaks.as_bytes())?;
     write_atomically(&out.join("Fs_vs_Vs.svg"), plot.render().as_bytes())
@@ -604,6 +605,7 @@ fn plot_fs_vs_us(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         log_y: false,
         series: Vec::new(),
         vlines: Vec::new(),
+        annotations: Vec::new(),
         notes: Vec::new(),
     };
     for c in cases {
@@ -611,7 +613,7 @@ fn plot_fs_vs_us(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         let t_hold = c.t_hold(s.distance);
         let (Some(ct), Some(cu), Some(cs)) = (h.col("time"), h.col("u_s"), h.col("F_s")) else { continue };
         let pts = h.rows.iter().filter(|r| r[ct] >= c.t_indent() - 1e-12 && r[ct] <= t_hold * (1.0 + 1e-12)).map(|r| (r[cu] * 1e3, r[cs])).collect();
-        plot.series.push(Series { label: c.label(s), points: pts, dashed: false, markers: false, colour: None });
+        plot.series.push(Series { label: c.label(s), points: pts, dashed: false, markers: false, line: true, colour: None });
     }
     write_atomically(&out.join("Fs_vs_us.svg"), plot.render().as_bytes())
 }
@@ -628,6 +630,7 @@ fn plot_profiles(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         log_y: false,
         series: Vec::new(),
         vlines: Vec::new(),
+        annotations: Vec::new(),
         notes: vec!["dashed: Hertz (eq. 9-10) at".into(), "the first case's F_n (N/m)".into()],
     };
     let mut first: Option<(f64, f64, f64)> = None; // F_n, G, radius
@@ -645,7 +648,7 @@ fn plot_profiles(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
                 }
             }
         }
-        plot.series.push(Series { label: c.label(s), points: pts, dashed: false, markers: true, colour: None });
+        plot.series.push(Series { label: c.label(s), points: pts, dashed: false, markers: true, line: true, colour: None });
     }
     if let Some((f, g, radius)) = first {
         for nu in [0.28, 0.5] {
@@ -657,7 +660,7 @@ fn plot_profiles(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
                 let x = radius * t.sin();
                 (t.to_degrees(), p0 / g * (1.0 - (x / a).powi(2)).max(0.0).sqrt())
             });
-            plot.series.push(Series { label: format!("Hertz nu={nu}, F_n={f:.1}"), points: pts.collect(), dashed: true, markers: false, colour: Some(plot.series.len()) });
+            plot.series.push(Series { label: format!("Hertz nu={nu}, F_n={f:.1}"), points: pts.collect(), dashed: true, markers: false, line: true, colour: Some(plot.series.len()) });
         }
     }
     write_atomically(&out.join("profiles.svg"), plot.render().as_bytes())
@@ -670,7 +673,7 @@ fn plot_relaxation(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()>
     for (dep, group) in groups(cases, |c| um(c.depth)) {
         let depth = dep as f64 * 1e-6;
         let suffix = if s.depths.len() > 1 { format!("_un{}mm", depth * 1e3) } else { String::new() };
-        let mk = |title: String, y: &str| Plot { title, x_label: "time since the hold began (s)".into(), y_label: y.into(), log_x: true, log_y: false, series: Vec::new(), vlines: Vec::new(), notes: Vec::new() };
+        let mk = |title: String, y: &str| Plot { title, x_label: "time since the hold began (s)".into(), y_label: y.into(), log_x: true, log_y: false, series: Vec::new(), vlines: Vec::new(), annotations: Vec::new(), notes: Vec::new() };
         let mut raw = mk(format!("Shear force relaxation, u_n = {} mm", depth * 1e3), "F_s (N/m)");
         let mut norm = mk(format!("Normalised relaxation, u_n = {} mm", depth * 1e3), "F / F(0)");
         norm.notes.push("solid: F_s from fixing u_s".into());
@@ -682,9 +685,9 @@ fn plot_relaxation(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()>
             let fnn = h.series("time", "F_n");
             let label = c.label(s);
             let since = |p: &[(f64, f64)], t0: f64, scale: f64| -> Vec<(f64, f64)> { p.iter().filter(|q| q.0 > t0 * (1.0 + 1e-12)).map(|q| (q.0 - t0, q.1 / scale)).collect() };
-            raw.series.push(Series { label: label.clone(), points: since(&fs, th, 1.0), dashed: false, markers: false, colour: Some(k) });
-            norm.series.push(Series { label: format!("F_s, {label}"), points: since(&fs, th, c.outcome.fs_hold), dashed: false, markers: false, colour: Some(k) });
-            norm.series.push(Series { label: format!("F_n, {label}"), points: since(&fnn, ti, c.outcome.fn_hold), dashed: true, markers: false, colour: Some(k) });
+            raw.series.push(Series { label: label.clone(), points: since(&fs, th, 1.0), dashed: false, markers: false, line: true, colour: Some(k) });
+            norm.series.push(Series { label: format!("F_s, {label}"), points: since(&fs, th, c.outcome.fs_hold), dashed: false, markers: false, line: true, colour: Some(k) });
+            norm.series.push(Series { label: format!("F_n, {label}"), points: since(&fnn, ti, c.outcome.fn_hold), dashed: true, markers: false, line: true, colour: Some(k) });
         }
         write_atomically(&out.join(format!("relaxation_Fs{suffix}.svg")), raw.render().as_bytes())?;
         write_atomically(&out.join(format!("relaxation_normalised{suffix}.svg")), norm.render().as_bytes())?;
@@ -703,6 +706,7 @@ fn plot_plateau(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         log_y: false,
         series: Vec::new(),
         vlines: Vec::new(),
+        annotations: Vec::new(),
         notes: Vec::new(),
     };
     let mut mus: Vec<f64> = cases.iter().map(|c| c.friction).filter(|&m| m > 0.0).collect();
@@ -714,11 +718,11 @@ fn plot_plateau(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         if s.variants.len() > 1 {
             label = format!("{}, {label}", s.variants[vi].label);
         }
-        plot.series.push(Series { label, points: pts, dashed: false, markers: true, colour: None });
+        plot.series.push(Series { label, points: pts, dashed: false, markers: true, line: true, colour: None });
     }
     if let (Some(&lo), Some(&hi), Some(c)) = (mus.first(), mus.last(), cases.first()) {
         let r = 1.0 / (2.0 - 2.0 * c.material[1]);
-        plot.series.push(Series { label: format!("1/(2-2nu) = {r:.3}"), points: vec![(lo, r), (hi, r)], dashed: true, markers: false, colour: None });
+        plot.series.push(Series { label: format!("1/(2-2nu) = {r:.3}"), points: vec![(lo, r), (hi, r)], dashed: true, markers: false, line: true, colour: None });
     }
     write_atomically(&out.join("plateau_vs_mu.svg"), plot.render().as_bytes())
 }

@@ -10,6 +10,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     pub dashed: bool,
     pub markers: bool,
+    /// Join the points (false: markers only, a scatter).
+    pub line: bool,
     /// Colour index (default: the series' own index), so that curves that
     /// belong together (F_s and F_n of one run) share a colour.
     pub colour: Option<usize>,
@@ -26,6 +28,8 @@ pub struct Plot {
     pub series: Vec<Series>,
     /// Vertical marker lines, in a series' colour.
     pub vlines: Vec<VLine>,
+    /// Text next to data points: (x, y, text).
+    pub annotations: Vec<(f64, f64, String)>,
     /// Extra legend lines (what the marker styles mean).
     pub notes: Vec<String>,
 }
@@ -72,6 +76,15 @@ impl Plot {
             y1 = y0 + 1.0;
         }
         // round the value range out to "nice" ticks (1, 2 or 5 times 10^k)
+        if self.log_y {
+            // room above the top decade, so that a line there stays visible
+            y1 += 0.1;
+        }
+        if self.log_x {
+            // points on the first and last sample stay off the frame
+            x0 -= 0.05 * (x1 - x0);
+            x1 += 0.05 * (x1 - x0);
+        }
         let ystep = if self.log_y { 1.0 } else { nice_step((y1 - y0) / 6.0) };
         y0 = (y0 / ystep + 1e-9).floor() * ystep;
         y1 = (y1 / ystep - 1e-9).ceil() * ystep;
@@ -138,7 +151,9 @@ impl Plot {
                 .map(|p| format!("{:.2},{:.2}", sx(p.0), sy(p.1)))
                 .collect();
             let dash = if series.dashed { r#" stroke-dasharray="6,4""# } else { "" };
-            let _ = writeln!(s, r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="1.5"{dash}/>"#, path.join(" "));
+            if series.line {
+                let _ = writeln!(s, r#"<polyline points="{}" fill="none" stroke="{c}" stroke-width="1.5"{dash}/>"#, path.join(" "));
+            }
             if series.markers {
                 for p in &path {
                     let (x, y) = p.split_once(',').unwrap();
@@ -147,6 +162,12 @@ impl Plot {
             }
             let ly = T + 20.0 + 20.0 * i as f64;
             let _ = writeln!(s, r#"<line x1="{0}" x2="{1}" y1="{ly}" y2="{ly}" stroke="{c}" stroke-width="2"{dash}/><text x="{2}" y="{3}">{4}</text>"#, W - R + 15.0, W - R + 40.0, W - R + 45.0, ly + 4.0, esc(&series.label));
+        }
+        for (x, y, text) in &self.annotations {
+            if (self.log_x && *x <= 0.0) || (self.log_y && *y <= 0.0) || !x.is_finite() || !y.is_finite() {
+                continue;
+            }
+            let _ = writeln!(s, r#"<text x="{:.2}" y="{:.2}" font-size="10">{}</text>"#, sx(*x) + 5.0, sy(*y) - 4.0, esc(text));
         }
         s.push_str("</svg>\n");
         s
@@ -185,8 +206,9 @@ mod tests {
             y_label: "F <s>".into(),
             log_x: true,
             log_y: false,
-            series: vec![Series { label: "a".into(), points: vec![(0.1, 1.0), (1.0, 2.0), (10.0, 1.0)], dashed: false, markers: true, colour: None }],
+            series: vec![Series { label: "a".into(), points: vec![(0.1, 1.0), (1.0, 2.0), (10.0, 1.0)], dashed: false, markers: true, line: true, colour: None }],
             vlines: vec![VLine { x: 0.5, series: 0, dashed: false }],
+            annotations: Vec::new(),
             notes: vec!["dotted: peak".into()],
         };
         let s = p.render();
