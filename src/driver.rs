@@ -532,6 +532,8 @@ pub fn run(
     // step grows more than twice, and on a retry after a failed step.
     let kinks: Vec<f64> = scene.indenter.as_ref().map(|ind| ind.depth.breakpoints().chain(ind.shear.breakpoints()).collect()).unwrap_or_default();
     let mut last_dt: Option<f64> = None;
+    // `-porocontact_predictor 0` turns it off (for comparison, BENCHMARKS.md)
+    let predictor_on = !matches!(petsc::Options::get("-porocontact_predictor")?.as_deref(), Some("0" | "false" | "no"));
     let mut steady = scene.indenter.as_ref().and_then(|ind| {
         ind.steady_distance.map(|d| SteadyDetector { distance: d, tolerance: ind.steady_tolerance, samples: Vec::new() })
     });
@@ -654,7 +656,7 @@ pub fn run(
                 }
                 sim.borrow_mut().inject_nan = hooks.nan == Some((rank, step + 1));
                 let guess = match (&planned, &indenter, last_dt, targets.last()) {
-                    (Some(_), Some(_), Some(h), Some(&target)) if cuts == 0 => {
+                    (Some(_), Some(_), Some(h), Some(&target)) if cuts == 0 && predictor_on => {
                         let ratio = (target - t_prev) / h;
                         let kink = kinks.iter().any(|&k| (k - t_prev).abs() <= 1e-9 * k.abs().max(1e-3));
                         (ratio <= 2.0 && !kink).then_some(ratio)

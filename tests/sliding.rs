@@ -64,3 +64,23 @@ fn elastic_sliding_produces_no_friction() {
         assert!(r["F_s"].abs() < 1e-3 * r["F_n"], "t = {}: F_s = {}, F_n = {}", r["time"], r["F_s"], r["F_n"]);
     }
 }
+
+#[test]
+fn the_predictor_saves_newton_iterations_and_changes_nothing_else() {
+    // Newton starts from the last step's trend (src/driver.rs); on the
+    // paper's sliding at R/30 it took 157 iterations against 327 from the
+    // last solution, with the same F_s to 4e-9 N/m (BENCHMARKS.md); on this
+    // small mesh 82 against 129
+    let s = small_indent_mesh(&shortened(&config("slide.toml")));
+    let with = history(&run_scene("predictor_on", &s, 1, &[]));
+    let without = history(&run_scene("predictor_off", &s, 1, &["-porocontact_predictor", "0"]));
+    let total = |h: &[std::collections::HashMap<String, f64>]| h.iter().map(|r| r["newton_iterations"]).sum::<f64>();
+    let (a, b) = (total(&with), total(&without));
+    eprintln!("Newton iterations: {a} with the predictor, {b} without");
+    assert!(a < 0.75 * b, "{a} vs {b}");
+    for (r, q) in with.iter().zip(&without) {
+        for k in ["F_s", "F_n", "n_contact"] {
+            assert!((r[k] - q[k]).abs() <= 1e-7 * q["F_n"], "t = {}: {k} {} vs {}", r["time"], r[k], q[k]);
+        }
+    }
+}
