@@ -83,7 +83,7 @@ fn invalid(path: &Path, key: &str, m: impl std::fmt::Display) -> Error {
 
 /// Half-change time of `points` after `t0` (linear in log time between samples).
 fn half_time(points: &[(f64, f64)], t0: f64) -> f64 {
-    let Some(start) = points.iter().filter(|p| p.0 <= t0 * (1.0 + 1e-12)).next_back() else { return f64::NAN };
+    let Some(start) = points.iter().rfind(|p| p.0 <= t0 * (1.0 + 1e-12)) else { return f64::NAN };
     let Some(&(_, f_end)) = points.last() else { return f64::NAN };
     let target = 0.5 * (start.1 + f_end);
     let sign = (start.1 - f_end).signum();
@@ -182,7 +182,8 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli
         return Err(invalid(path, "hold_start", "must be given (s) for a t_half output"));
     }
     let tol = tol_cli.or(f.tol).unwrap_or(0.01);
-    if !(tol > 0.0) {
+    // (NaN is refused too)
+    if tol.is_nan() || tol <= 0.0 {
         return Err(invalid(path, "tol", format!("must be > 0, not {tol}")));
     }
     let variants: Vec<Variant> = f.setting.iter().map(|s| s.variant.clone()).collect();
@@ -319,7 +320,7 @@ fn write_report(out: &Path, outputs: &[String], rows: &[Row], reference: &[f64],
     let mut report = format!("porocontact study: table {}, front {}\n", out.join("study.csv").display(), out.join("front.svg").display());
     let cheapest = |ok: &dyn Fn(&Row) -> bool| rows.iter().filter(|r| r.status == "completed" && ok(r)).min_by(|a, b| a.wall.total_cmp(&b.wall));
     let mut plot = Plot {
-        title: format!("Cost and accuracy (tolerance {tol})"),
+        title: format!("Cost and accuracy of {} (tolerance {tol})", outputs[0]),
         x_label: "wall time (s)".into(),
         y_label: "relative error".into(),
         log_x: true,
@@ -331,14 +332,15 @@ fn write_report(out: &Path, outputs: &[String], rows: &[Row], reference: &[f64],
     };
     for (j, o) in outputs.iter().enumerate() {
         report.push_str(&format!("  {o}: reference {:.6e} ({})\n", reference[j], notes[j]));
-        let mut pts: Vec<(f64, f64)> = rows.iter().filter(|r| r.status == "completed").map(|r| (r.wall, err(r, j).max(1e-16))).collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        // a scatter: the settings are not one sequence
-        plot.series.push(Series { label: o.clone(), points: pts, dashed: false, markers: true, line: false, colour: None });
         if j == 0 {
-            // name each setting at its point of the first (key) output
-            for r in rows.iter().filter(|r| r.status == "completed") {
-                plot.annotations.push((r.wall, err(r, j).max(1e-16), r.label.split(',').next().unwrap_or_default().to_string()));
+            // the front of the key (first) output, a labelled scatter (the
+            // settings are not one sequence); a zero error (the reference
+            // setting itself) has no place on the log axis
+            let shown: Vec<&Row> = rows.iter().filter(|r| r.status == "completed" && err(r, j) > 0.0).collect();
+            let pts = shown.iter().map(|r| (r.wall, err(r, j))).collect();
+            plot.series.push(Series { label: o.clone(), points: pts, dashed: false, markers: true, line: false, colour: None });
+            for r in shown {
+                plot.annotations.push((r.wall, err(r, j), r.label.clone()));
             }
         }
         match cheapest(&|r| err(r, j) <= tol) {

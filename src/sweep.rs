@@ -241,7 +241,7 @@ fn validate(path: &Path, f: SweepFile) -> Result<Sweep, Error> {
                 return Err(invalid(path, "first_hold_step", format!("must be in (0, hold = {hold}) (s), not {first_step}")));
             }
             let ratio_at = f.ratio_at.unwrap_or(1e5).min(hold);
-            if !(ratio_at > 0.0) {
+            if ratio_at.is_nan() || ratio_at <= 0.0 {
                 return Err(invalid(path, "ratio_at", format!("must be > 0 (s), not {ratio_at}")));
             }
             Program::Relaxation { hold, steps, first_step, ratio_at }
