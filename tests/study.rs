@@ -1,0 +1,88 @@
+//! `porocontact study`: a mesh ladder of Mandel's problem (small, fast),
+//! checked against what Richardson extrapolation must give for a
+//! second-order method, and the refusal of bad study files.
+
+mod common;
+use common::*;
+use std::collections::HashMap;
+
+const LADDER: &str = "base = \"mandel.toml\"\nmeasure = \"at\"\nat = 20.4\noutputs = [\"p_centre\", \"ux_edge\"]\nreference = \"richardson\"\njobs = 2\n\
+[[setting]]\nlabel = \"h = 1/5\"\nh = 0.2\nset = { \"mesh.h_min\" = 0.2 }\n\
+[[setting]]\nlabel = \"h = 1/10\"\nh = 0.1\nset = { \"mesh.h_min\" = 0.1 }\n\
+[[setting]]\nlabel = \"h = 1/20\"\nh = 0.05\n\
+[[setting]]\nlabel = \"h = 1/10 Q1Q1\"\nset = { \"mesh.h_min\" = 0.1, \"mesh.elements\" = \"Q1Q1\" }\n";
+
+fn rows(text: &str) -> Vec<HashMap<String, String>> {
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines.map(|l| header.iter().cloned().zip(l.split(',').map(String::from)).collect()).collect()
+}
+
+#[test]
+fn a_mesh_ladder_gives_second_order_richardson_and_marks_the_cheapest_setting() {
+    let dir = workdir("study_mandel");
+    std::fs::write(dir.join("mandel.toml"), config("mandel.toml")).unwrap();
+    std::fs::write(dir.join("study.toml"), LADDER).unwrap();
+    let out = dir.join("out");
+    let o = porocontact(1, &["study", dir.join("study.toml").to_str().unwrap(), "--out", out.to_str().unwrap(), "--tol", "0.001"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}\n{stdout}", String::from_utf8_lossy(&o.stderr));
+    let table = rows(&std::fs::read_to_string(out.join("study.csv")).unwrap());
+    assert_eq!(table.len(), 4);
+    let num = |r: &HashMap<String, String>, k: &str| -> f64 { r[k].parse().unwrap() };
+    // Q2/Q1 is second order (VERIFICATION.md: 2.00 in both fields), so the
+    // three-level Richardson must find an order near 2 for the centre
+    // pressure, and each halving must cut the error about four times
+    let refs = std::fs::read_to_string(out.join("reference.csv")).unwrap();
+    let p_ref = refs.lines().find(|l| l.starts_with("p_centre,")).unwrap();
+    let order: f64 = p_ref.split("observed order ").nth(1).unwrap().trim_end_matches(')').trim_end_matches(')').parse().unwrap();
+    eprintln!("{p_ref}");
+    assert!((order - 2.0).abs() < 0.3, "observed order {order}");
+    let (e5, e10) = (num(&table[0], "error_p_centre"), num(&table[1], "error_p_centre"));
+    assert!(e5 / e10 > 3.0 && e5 / e10 < 5.5, "error ratio {}", e5 / e10);
+    // every setting reports its cost
+    for r in &table {
+        assert_eq!(r["status"], "completed");
+        assert!(num(r, "unknowns") > 0.0 && num(r, "newton_iterations") >= 40.0 && num(r, "wall_seconds") > 0.0 && num(r, "peak_memory_mib") > 0.0, "{r:?}");
+    }
+    // the cheapest setting within 1e-3 on both outputs is named (measured
+    // errors on p: 7.4e-3, 1.8e-3, 4.2e-4 from h = 1/5 to 1/20, and 2.5e-3
+    // for Q1/Q1 at 1/10, whose edge displacement is exact to 1e-6)
+    assert!(stdout.contains("all outputs within 0.001: h = 1/20 "), "{stdout}");
+    assert!(stdout.contains("ux_edge") && stdout.contains("cheapest within 0.001: h = 1/10 Q1Q1"), "{stdout}");
+    let svg = std::fs::read_to_string(out.join("front.svg")).unwrap();
+    assert!(svg.contains("h = 1/10 Q1Q1") && svg.matches("<circle").count() >= 3, "the front labels its points");
+    // again: refused without --force or --resume; --resume keeps all four
+    let study = dir.join("study.toml");
+    assert_eq!(porocontact(1, &["study", study.to_str().unwrap(), "--out", out.to_str().unwrap()]).status.code(), Some(2));
+    let again = porocontact(1, &["study", study.to_str().unwrap(), "--out", out.to_str().unwrap(), "--resume"]);
+    assert!(again.status.success());
+    assert_eq!(String::from_utf8_lossy(&again.stderr).matches("kept from the earlier study").count(), 4);
+}
+
+#[test]
+fn a_bad_study_file_is_refused_before_anything_runs() {
+    let dir = workdir("study_bad");
+    std::fs::write(dir.join("mandel.toml"), config("mandel.toml")).unwrap();
+    let out = dir.join("out");
+    for (edit_from, edit_to, expect) in [
+        ("measure = \"at\"", "measure = \"mean\"", "`measure` is \"mean\""),
+        ("reference = \"richardson\"", "reference = \"h = 1/3\"", "`reference` is \"h = 1/3\""),
+        ("at = 20.4\n", "", "`at` must be given"),
+        ("\"mesh.h_min\" = 0.2", "\"mesh.h_min\" = -0.2", "`mesh.h_min`"),
+        ("label = \"h = 1/20\"", "label = \"h = 1/10\"", "labels must be distinct"),
+    ] {
+        let text = edit(LADDER, edit_from, edit_to);
+        std::fs::write(dir.join("study.toml"), text).unwrap();
+        let o = porocontact(1, &["study", dir.join("study.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains(expect), "expected `{expect}` in: {err}");
+        assert!(!out.exists(), "nothing is written for a bad study file");
+    }
+    // and the tolerance on the command line
+    std::fs::write(dir.join("study.toml"), LADDER).unwrap();
+    let o = porocontact(1, &["study", dir.join("study.toml").to_str().unwrap(), "--out", out.to_str().unwrap(), "--tol", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--tol -1"));
+}
