@@ -359,10 +359,9 @@ impl Discretization {
                 let w = poroelastic::edge_load_weights(o, len);
                 for (k, &local) in on_side.iter().enumerate() {
                     let n = nodes[local];
-                    for c in 0..2 {
-                        let g = self.dofs.node_dofs[n][c];
-                        if g != NONE && tr[c] != 0.0 {
-                            loads.push((g, w[k] * tr[c]));
+                    for (&g, &t) in self.dofs.node_dofs[n].iter().zip(&tr) {
+                        if g != NONE && t != 0.0 {
+                            loads.push((g, w[k] * t));
                         }
                     }
                 }

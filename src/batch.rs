@@ -171,6 +171,31 @@ pub fn run_all(jobs: &[Job], parallel: usize, force: bool, resume: bool, mut don
     Ok(())
 }
 
+/// When `points` (time, value) has done half of its change since time `t0`:
+/// from its value at the last sample at or before `t0` to its last value.
+/// Measured from `t0`, interpolated linearly in log time between samples
+/// (relaxation curves are drawn and read on a log axis). NaN if the series
+/// does not cover `t0` or never gets there.
+pub fn half_time(points: &[(f64, f64)], t0: f64) -> f64 {
+    let Some(start) = points.iter().rfind(|p| p.0 <= t0 * (1.0 + 1e-12)) else { return f64::NAN };
+    let Some(&(_, f_end)) = points.last() else { return f64::NAN };
+    let target = 0.5 * (start.1 + f_end);
+    let sign = (start.1 - f_end).signum();
+    let mut prev = *start;
+    for &(t, f) in points.iter().filter(|p| p.0 > t0 * (1.0 + 1e-12)) {
+        if sign * (f - target) <= 0.0 {
+            let (ta, tb) = (prev.0 - t0, t - t0);
+            if ta <= 0.0 || prev.1 == f {
+                return tb;
+            }
+            let w = (prev.1 - target) / (prev.1 - f);
+            return (ta.ln() + w * (tb.ln() - ta.ln())).exp();
+        }
+        prev = (t, f);
+    }
+    f64::NAN
+}
+
 /// A CSV table with a header (history.csv, a contact profile).
 pub struct Table {
     pub header: Vec<String>,
@@ -216,6 +241,16 @@ mod tests {
         assert_eq!(t["mesh"]["x"].as_array().unwrap()[0].as_float(), Some(-2.0));
         assert!(remove(&mut t, "material.shear_modulus").is_ok());
         assert!(remove(&mut t, "material.nope").unwrap_err().contains("material.nope"));
+    }
+
+    #[test]
+    fn half_time_of_an_exponential() {
+        // f = exp(-(t - 1)) after a hold starting at t = 1, sampled on a log
+        // grid: half the change at ln 2 after the start
+        let pts: Vec<(f64, f64)> = std::iter::once((1.0, 1.0)).chain((0..300).map(|k| 1e-3 * 1.05f64.powi(k)).map(|t| (1.0 + t, (-t).exp()))).collect();
+        let th = half_time(&pts, 1.0);
+        assert!((th - 2f64.ln()).abs() < 0.01, "{th}");
+        assert!(half_time(&pts, 0.5).is_nan(), "no sample at or before the start");
     }
 
     #[test]

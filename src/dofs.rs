@@ -99,12 +99,12 @@ impl DofMap {
             }
         }
         // Dirichlet wins over a plate link at corners: eliminations come last.
-        for n in 0..n_nodes {
+        for (n, k) in kind.iter_mut().enumerate() {
             for side in mesh.node_sides(n) {
                 let c = side.normal_component();
                 match scene.boundary.side(side).solid {
-                    SolidBc::Fixed => kind[n] = [U::Eliminated(side), U::Eliminated(side)],
-                    SolidBc::Roller => kind[n][c] = U::Eliminated(side),
+                    SolidBc::Fixed => *k = [U::Eliminated(side), U::Eliminated(side)],
+                    SolidBc::Roller => k[c] = U::Eliminated(side),
                     _ => {}
                 }
             }

@@ -101,8 +101,7 @@ fn rigid_body_modes(disc: &Discretization, owned_u: &[i32]) -> petsc::Result<Nul
             let mut a = v.write()?;
             a.fill(0.0);
             for (n, d) in disc.dofs.node_dofs.iter().enumerate() {
-                for c in 0..2 {
-                    let g = d[c];
+                for (c, &g) in d.iter().enumerate().take(2) {
                     if !disc.dofs.owns(g) || Some(g) == plate {
                         continue;
                     }

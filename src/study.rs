@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::batch::{check_labels, last_profile, run_all, slug, Job, Table, Variant};
+use crate::batch::{check_labels, half_time, last_profile, run_all, slug, Job, Table, Variant};
 use crate::output::svg::{Plot, Series};
 use crate::output::vtk::write_atomically;
 use crate::scene::{Scene, SceneError};
@@ -81,26 +81,6 @@ fn invalid(path: &Path, key: &str, m: impl std::fmt::Display) -> Error {
     format!("invalid study file {}: `{key}` {m}", path.display()).into()
 }
 
-/// Half-change time of `points` after `t0` (linear in log time between samples).
-fn half_time(points: &[(f64, f64)], t0: f64) -> f64 {
-    let Some(start) = points.iter().rfind(|p| p.0 <= t0 * (1.0 + 1e-12)) else { return f64::NAN };
-    let Some(&(_, f_end)) = points.last() else { return f64::NAN };
-    let target = 0.5 * (start.1 + f_end);
-    let sign = (start.1 - f_end).signum();
-    let mut prev = *start;
-    for &(t, f) in points.iter().filter(|p| p.0 > t0 * (1.0 + 1e-12)) {
-        if sign * (f - target) <= 0.0 {
-            let (ta, tb) = (prev.0 - t0, t - t0);
-            if ta <= 0.0 || prev.1 == f {
-                return tb;
-            }
-            let w = (prev.1 - target) / (prev.1 - f);
-            return (ta.ln() + w * (tb.ln() - ta.ln())).exp();
-        }
-        prev = (t, f);
-    }
-    f64::NAN
-}
 
 fn measure_run(out: &Path, outputs: &[String], m: Measure, hold_start: f64) -> Option<Vec<f64>> {
     let h = Table::read(&out.join("history.csv"))?;
@@ -387,10 +367,4 @@ mod tests {
         assert!(richardson([1.0, 2.0, 4.0], [1.0, 2.0, 1.5]).is_none());
     }
 
-    #[test]
-    fn half_time_after_the_hold_start() {
-        let pts: Vec<(f64, f64)> = std::iter::once((0.0, 1.0)).chain((0..300).map(|k| 1e-3 * 1.05f64.powi(k)).map(|t| (1.0 + t, (-t).exp()))).collect();
-        let th = half_time(&pts, 1.0);
-        assert!((th - 2f64.ln()).abs() < 0.01, "{th}");
-    }
 }

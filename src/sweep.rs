@@ -23,7 +23,7 @@ use std::time::Instant;
 use serde::Deserialize;
 
 use crate::analytic::Hertz;
-use crate::batch::{check_labels, last_profile, run_all, slug, Done, Job, Table, Variant};
+use crate::batch::{check_labels, half_time, last_profile, run_all, slug, Done, Job, Table, Variant};
 use crate::output::svg::{Plot, Series, VLine};
 use crate::output::vtk::write_atomically;
 use crate::scene::{Scene, SceneError};
@@ -330,27 +330,6 @@ fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene)
     Ok((text, scene))
 }
 
-/// The time at which `f` (samples after `t0`) has done half of its change
-/// from `f(t0)` to its last value, interpolated in log time.
-fn half_time(points: &[(f64, f64)], t0: f64, f0: f64) -> f64 {
-    let Some(&(_, f_end)) = points.last() else { return f64::NAN };
-    let target = 0.5 * (f0 + f_end);
-    let sign = (f0 - f_end).signum();
-    let mut prev = (t0, f0);
-    for &(t, f) in points.iter().filter(|p| p.0 > t0) {
-        if sign * (f - target) <= 0.0 {
-            let (ta, fa) = (prev.0 - t0, prev.1);
-            let tb = t - t0;
-            if ta <= 0.0 || fa == f {
-                return tb;
-            }
-            let w = (fa - target) / (fa - f);
-            return (ta.ln() + w * (tb.ln() - ta.ln())).exp();
-        }
-        prev = (t, f);
-    }
-    f64::NAN
-}
 
 /// `points` at time `t`, interpolated linearly between the samples around it.
 fn interpolate(points: &[(f64, f64)], t: f64) -> f64 {
@@ -394,10 +373,10 @@ fn outcome(c: &Case, s: &Sweep) -> Outcome {
                 o.fn_hold = at(&fnn, ti);
                 o.fs_ratio = o.f_s / o.fs_hold;
                 o.fn_ratio = o.f_n / o.fn_hold;
-                o.fs_t_half = half_time(&fs, th, o.fs_hold);
+                o.fs_t_half = half_time(&fs, th);
                 // F_n relaxes from the end of the indentation; its hold is
                 // the time without normal loading, shear stage included
-                o.fn_t_half = half_time(&fnn, ti, o.fn_hold);
+                o.fn_t_half = half_time(&fnn, ti);
                 o.fs_ratio_at = interpolate(&fs, th + ratio_at) / o.fs_hold;
                 o.fn_ratio_at = interpolate(&fnn, ti + ratio_at) / o.fn_hold;
             }
@@ -739,14 +718,4 @@ mod tests {
         assert!((vp - 2.0).abs() < 1e-12, "{vp}");
     }
 
-    #[test]
-    fn half_time_of_an_exponential() {
-        // f = exp(-t/tau) sampled on a log grid: half the change at
-        // t = tau ln 2 (to the interpolation between samples)
-        let tau = 3.0;
-        let pts: Vec<(f64, f64)> = (0..200).map(|k| 1e-3 * 1.08f64.powi(k)).map(|t| (10.0 + t, (-t / tau).exp())).collect();
-        let th = half_time(&pts, 10.0, 1.0);
-        // the end value is exp(-big) ~ 0: half is 0.5
-        assert!((th - tau * 2f64.ln()).abs() < 0.01 * tau, "{th}");
-    }
 }
