@@ -101,8 +101,8 @@ fn friction_slows_the_shear_relaxation_towards_the_normal_one() {
     assert!((ratio[2] - stuck).abs() < 0.03 * stuck, "mu = 2: plateau {} vs elastic limits {stuck}", ratio[2]);
     // small mu: the drained gel's inward surface displacement reverses the
     // slip under half the contact, and F_s nearly vanishes (measured 0.049
-    // at R/30 on the full domain, 0.023-0.024 converged at R/60 and R/120;
-    // the paper's ABAQUS penalty stick gives 0.2)
+    // at R/30 on the full domain, 0.023-0.026 converged from R/60 on, with
+    // either element pair; the paper reports about 0.2, VERIFICATION.md)
     assert!(ratio[0] < 0.15, "mu = 0.01: {}", ratio[0]);
     svg_exists(&out, "plateau_vs_mu.svg");
 }
