@@ -75,11 +75,7 @@ fn elastic_indentation_matches_hertz_and_is_symmetric() {
 
 /// The paper's indentation and hold at reduced resolution (R/30).
 fn reduced_indent() -> String {
-    let s = config("indent.toml");
-    let s = edit(&s, "h_min = 2.5e-4", "h_min = 1.0e-3");
-    let s = edit(&s, "fine_x = [-0.012, 0.012]", "fine_x = [-0.02, 0.02]");
-    let s = edit(&s, "fine_y = [-0.006, 0.0]", "fine_y = [-0.01, 0.0]");
-    let s = edit(&s, "growth = 1.15", "growth = 1.3");
+    let s = at_r30(&config("indent.toml"));
     let s = edit(&s, "until = 1.0e5\nsteps = 60", "until = 1.0e7\nsteps = 30");
     edit(&s, "every = 10", "every = 1")
 }
@@ -166,13 +162,7 @@ fn contact_jacobian_matches_finite_differences() {
     let s = s.replace("solid = \"free\"", "solid = \"free\"\nfluid = \"drained\"").replace("solid = \"fixed\"", "solid = \"fixed\"\nfluid = \"impermeable\"");
     let s = small_indent_mesh(&s);
     let s = edit(&s, "steps = 6", "steps = 2");
-    let dir = workdir("contact_jac");
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, s).unwrap();
-    let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "-snes_test_jacobian"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = String::from_utf8_lossy(&o.stdout);
-    let ratios = jacobian_ratios(&text);
+    let (ratios, text) = fd_jacobian_check("contact_jac", &s);
     assert!(ratios.len() >= 4, "expected several Newton iterates: {text}");
     for r in ratios {
         assert!(r < 1e-6, "||J - Jfd||/||J|| = {r}");
@@ -194,12 +184,16 @@ fn undrained_control_matches_hertz_at_half_and_does_not_relax() {
 
 /// The undrained control (k = 0) at R/30 with `hold` relaxation steps.
 fn undrained_reduced(hold: usize) -> String {
-    let s = config("indent_undrained.toml");
-    let s = edit(&s, "h_min = 2.5e-4", "h_min = 1.0e-3");
+    edit(&at_r30(&config("indent_undrained.toml")), "steps = 60", &format!("steps = {hold}"))
+}
+
+/// An R/120 indentation scene of configs/ at R/30 (the fine box widened
+/// to keep the same reach).
+fn at_r30(scene: &str) -> String {
+    let s = edit(scene, "h_min = 2.5e-4", "h_min = 1.0e-3");
     let s = edit(&s, "fine_x = [-0.012, 0.012]", "fine_x = [-0.02, 0.02]");
     let s = edit(&s, "fine_y = [-0.006, 0.0]", "fine_y = [-0.01, 0.0]");
-    let s = edit(&s, "growth = 1.15", "growth = 1.3");
-    edit(&s, "steps = 60", &format!("steps = {hold}"))
+    edit(&s, "growth = 1.15", "growth = 1.3")
 }
 
 /// A small elastic indentation (fast to run many times).

@@ -48,13 +48,7 @@ fn friction_jacobian_matches_finite_differences() {
     let s = small_indent_mesh(&sliding_with_friction(0.2));
     let s = edit(&s, "steps = 30", "steps = 4");
     let s = edit(&s, "[0.4, 3.0e-3]", "[0.4, 1.0e-3]");
-    let dir = workdir("friction_jac");
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, s).unwrap();
-    let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "-snes_test_jacobian"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = String::from_utf8_lossy(&o.stdout);
-    let ratios = jacobian_ratios(&text);
+    let (ratios, text) = fd_jacobian_check("friction_jac", &s);
     assert!(ratios.len() >= 10, "expected the sticking and slipping iterates: {text}");
     // measured at most 1.6e-9
     for r in ratios {
