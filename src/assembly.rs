@@ -13,7 +13,7 @@ use crate::collective::Agreement;
 use crate::dofs::{DofMap, NONE};
 use crate::fe::ReferenceElement;
 use crate::mesh::Mesh;
-use crate::petsc::{self, CallbackError, ImplicitSystem, Mat, Scatter, Vector};
+use crate::petsc::{self, CallbackError, ImplicitSystem, Mat, NonlinearSystem, Scatter, Vector};
 use crate::physics::contact::{self, Circle};
 use crate::physics::poroelastic::{self, Constants};
 use crate::scene::{Scene, Side, SolidBc};
@@ -21,6 +21,21 @@ use crate::scene::{Scene, Side, SolidBc};
 /// Sum of internal forces at eliminated displacement dofs, per side and
 /// component (this rank's elements only; sum over ranks for the total).
 pub type Reactions = [[f64; 2]; 4];
+
+/// The frame the equations are written in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Frame {
+    /// The laboratory frame of the transient solver: the indenter moves
+    /// along its programs, rates are TS's U_t.
+    Lab,
+    /// The indenter's frame, for steady sliding: the circle is fixed at
+    /// `depth`, the material streams past at -`vx` (`vx` is the indenter's
+    /// signed velocity ẋ_c, m/s), and the rate of a field is -vx ∂/∂ξ of it
+    /// (see `poroelastic::convective_matrix`). `tau` (s) scales the mass
+    /// balance rows, as Δt does in the transient rows; loads (tractions, a
+    /// plate's force) are read at `time`.
+    Comoving { vx: f64, tau: f64, depth: f64, time: f64 },
+}
 
 /// Everything fixed by the scene and the partition.
 pub struct Discretization {
@@ -55,8 +70,11 @@ pub struct Discretization {
     pub elem_p_split: Vec<i32>,
     /// Pressure unknowns owned by this rank.
     pub n_owned_pressure: usize,
-    /// The contact nodes this rank owns (frictionless normal contact).
+    /// The contact nodes this rank owns (normal and, with friction,
+    /// tangential multipliers).
     pub contact: Vec<ContactNode>,
+    /// Lab (transient) or comoving (steady sliding).
+    pub frame: Frame,
 }
 
 /// A top-surface node with a normal contact multiplier.
@@ -180,6 +198,7 @@ impl Discretization {
         }
         Discretization {
             contact,
+            frame: Frame::Lab,
             pressure_scale,
             elem_p_split,
             n_owned_pressure,
@@ -257,9 +276,14 @@ impl Discretization {
 
     /// The indenter's circle at time t.
     pub fn circle(&self, t: f64) -> Option<Circle> {
+        let top = self.scene.mesh.y[1];
         self.scene.indenter.as_ref().map(|ind| Circle {
             radius: ind.radius,
-            centre: ind.centre(t, self.scene.mesh.y[1]),
+            centre: match self.frame {
+                Frame::Lab => ind.centre(t, top),
+                // fixed in its own frame, at the mesh position it starts from
+                Frame::Comoving { depth, .. } => [ind.x0, top + ind.radius - depth],
+            },
         })
     }
 
@@ -291,10 +315,21 @@ impl Discretization {
         ];
         let mut stick = false;
         if cn.dofs[3] != NONE {
-            let du = [val(u, cn.gather[0]) - val(old, cn.gather[0]), val(u, cn.gather[1]) - val(old, cn.gather[1])];
-            let c_old = ind.centre(t - dt, self.scene.mesh.y[1]);
             let params = contact::FrictionParams { mu: ind.friction, c_n: ind.complementarity, c_t: ind.complementarity_tangential };
-            let f = contact::friction_ncp(lambda, lambda_t, &circle, x, du, c_old, &params);
+            let f = match self.frame {
+                Frame::Lab => {
+                    let du = [val(u, cn.gather[0]) - val(old, cn.gather[0]), val(u, cn.gather[1]) - val(old, cn.gather[1])];
+                    let c_old = ind.centre(t - dt, self.scene.mesh.y[1]);
+                    contact::friction_ncp(lambda, lambda_t, &circle, x, du, c_old, &params)
+                }
+                // the substrate streams past at -vx: its slip along t is
+                // -vx t_x (to first order in the strain), and the friction
+                // force on it points the other way (`steady_slip_ncp`)
+                Frame::Comoving { vx, .. } => {
+                    let sigma = (vx * circle.tangent(x)[0]).signum();
+                    contact::steady_slip_ncp(lambda, lambda_t, &circle, x, sigma, &params)
+                }
+            };
             res[3] = f.residual;
             jac[12..16].copy_from_slice(&[f.d_u[0], f.d_u[1], f.d_lambda_n, f.d_lambda_t]);
             stick = matches!(f.state, contact::FrictionState::Stick);
@@ -421,6 +456,11 @@ impl Discretization {
             }
             let (_, h) = self.mesh.element_box(e0 + k);
             self.pieces.matrices(h, dt, &mut a, &mut m);
+            if let Frame::Comoving { vx, .. } = self.frame {
+                // the rate is the transport term, linear in U itself: the
+                // caller passes U as `u_t` and a shift of 1
+                self.convective_matrix(h, vx, dt, &mut m);
+            }
             if residual.is_some() || reactions.is_some() {
                 self.local_values(k, u, &mut ul);
                 self.local_values(k, u_t, &mut utl);
@@ -456,6 +496,19 @@ impl Discretization {
             if let Some(j) = jacobian.as_deref_mut() {
                 j.extend_from_slice(&jac);
             }
+        }
+    }
+
+    /// The transport matrix of one element in the pressure row scaling.
+    fn convective_matrix(&self, h: [f64; 2], vx: f64, tau: f64, out: &mut [f64]) {
+        if !self.with_pressure {
+            out.fill(0.0);
+            return;
+        }
+        poroelastic::convective_matrix(&self.re, h, vx, tau, out);
+        let n = self.n_loc;
+        for v in &mut out[2 * self.re.n_u * n..] {
+            *v *= self.pressure_scale;
         }
     }
 
@@ -591,14 +644,34 @@ impl ImplicitSystem for Simulation {
 
     fn residual(&mut self, t: f64, dt: f64, u: &Vector, u_t: &Vector, f: &mut Vector) -> Result<(), CallbackError> {
         let ug = self.scatter.gather(u)?.to_vec();
-        let utg = self.scatter_t.gather(u_t)?;
+        let utg = self.scatter_t.gather(u_t)?.to_vec();
+        self.residual_at(t, dt, &ug, &utg, f)
+    }
+
+    fn jacobian(
+        &mut self,
+        t: f64,
+        dt: f64,
+        u: &Vector,
+        _u_t: &Vector,
+        shift: f64,
+        jac: &mut Mat,
+    ) -> Result<(), CallbackError> {
+        self.jacobian_at(t, dt, shift, u, jac)
+    }
+}
+
+/// The evaluations both solvers share: TS's F(t, U, U_t) and, in the
+/// comoving frame, SNES's F(U) (the rate term is then a function of U).
+impl Simulation {
+    fn residual_at(&mut self, t: f64, dt: f64, ug: &[f64], utg: &[f64], f: &mut Vector) -> Result<(), CallbackError> {
         let mut res = std::mem::take(&mut self.res_buf);
         self.disc.assemble(
             t,
             dt,
             0.0,
-            &ug,
-            &utg,
+            ug,
+            utg,
             &self.u_old,
             Targets {
                 residual: Some(&mut res),
@@ -606,7 +679,6 @@ impl ImplicitSystem for Simulation {
                 reactions: None,
             },
         );
-        drop(utg);
         if self.inject_nan {
             if let Some(r) = res.first_mut() {
                 *r = f64::NAN;
@@ -632,15 +704,7 @@ impl ImplicitSystem for Simulation {
         Ok(())
     }
 
-    fn jacobian(
-        &mut self,
-        t: f64,
-        dt: f64,
-        u: &Vector,
-        _u_t: &Vector,
-        shift: f64,
-        jac: &mut Mat,
-    ) -> Result<(), CallbackError> {
+    fn jacobian_at(&mut self, t: f64, dt: f64, shift: f64, u: &Vector, jac: &mut Mat) -> Result<(), CallbackError> {
         if self.linear && self.assembled == Some((dt, shift)) {
             return Ok(());
         }
@@ -670,5 +734,29 @@ impl ImplicitSystem for Simulation {
         self.assembled = Some((dt, shift));
         self.jacobian_assemblies += 1;
         Ok(())
+    }
+
+    /// The comoving frame's (time, reference time): loads at the end of
+    /// their programs, and τ for the mass-balance rows.
+    fn steady_times(&self) -> (f64, f64) {
+        match self.disc.frame {
+            Frame::Comoving { tau, time, .. } => (time, tau),
+            Frame::Lab => panic!("a steady solve needs the comoving frame"),
+        }
+    }
+}
+
+/// Steady sliding as SNES sees it: F(U) = A U + C U with the transport
+/// matrix C in the rate slot (`Frame::Comoving`).
+impl NonlinearSystem for Simulation {
+    fn residual(&mut self, u: &Vector, f: &mut Vector) -> Result<(), CallbackError> {
+        let (t, tau) = self.steady_times();
+        let ug = self.scatter.gather(u)?.to_vec();
+        self.residual_at(t, tau, &ug, &ug, f)
+    }
+
+    fn jacobian(&mut self, u: &Vector, jac: &mut Mat) -> Result<(), CallbackError> {
+        let (t, tau) = self.steady_times();
+        self.jacobian_at(t, tau, 1.0, u, jac)
     }
 }

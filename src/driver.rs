@@ -66,7 +66,7 @@ fn derived(scene: &Scene) -> serde_json::Value {
 }
 
 /// Sides whose reactions are reported (those with eliminated displacements).
-fn reaction_sides(scene: &Scene) -> Vec<Side> {
+pub(crate) fn reaction_sides(scene: &Scene) -> Vec<Side> {
     Side::ALL
         .into_iter()
         .filter(|&s| matches!(scene.boundary.side(s).solid, SolidBc::Fixed | SolidBc::Roller))
@@ -359,7 +359,7 @@ fn load_node_ordered(u: &mut Vector, node_order: &[i32], values: &[f64]) -> Resu
 }
 
 /// The output folders, made by rank 0.
-fn make_folders(out: &Path, contact: bool) -> Result<(), Error> {
+pub(crate) fn make_folders(out: &Path, contact: bool) -> Result<(), Error> {
     let mut dirs = vec![out.to_path_buf(), out.join("fields"), out.join("checkpoint")];
     if contact {
         dirs.push(out.join("contact"));
@@ -368,6 +368,52 @@ fn make_folders(out: &Path, contact: bool) -> Result<(), Error> {
         std::fs::create_dir_all(&d).map_err(|e| format!("cannot create the output folder {}: {e}", d.display()))?;
     }
     Ok(())
+}
+
+/// The history columns of a scene, in the order the row is filled: base,
+/// contact, reactions, pressure range, plate, probes, verification.
+pub(crate) fn history_columns(scene: &Scene, sides: &[Side], plate: bool, reference: bool) -> Vec<String> {
+    let indenter = &scene.indenter;
+    let mut columns: Vec<String> =
+        ["step", "time", "dt", "newton_iterations", "linear_iterations", "wall_seconds"].iter().map(|s| s.to_string()).collect();
+    // the row is filled in this order: base, contact, reactions, plate, probes
+    if indenter.is_some() {
+        for c in ["u_n", "u_s", "F_n", "F_s", "n_contact", "a_left", "a_right"] {
+            columns.push(c.into());
+        }
+        if indenter.as_ref().is_some_and(|i| i.friction > 0.0) {
+            columns.push("n_stick".into());
+        }
+    }
+    for s in sides {
+        columns.push(format!("reaction_x_{}", s.name()));
+        columns.push(format!("reaction_y_{}", s.name()));
+    }
+    // the pore-pressure range: a bounded, oscillation-free field is a check
+    // of every hard case (a spurious undershoot shows first here)
+    if scene.material.has_pressure() {
+        columns.push("p_min".into());
+        columns.push("p_max".into());
+    }
+    if plate {
+        columns.push("plate_displacement".into());
+        columns.push("plate_force".into());
+    }
+    for p in &scene.output.probes {
+        for f in ["ux", "uy", "p"] {
+            columns.push(format!("{f}_{}", p.name));
+        }
+    }
+    if reference {
+        for c in ["l2_error_u", "l2_error_p", "l2_norm_u", "l2_norm_p"] {
+            columns.push(c.into());
+        }
+        if verification::decays(scene, 1.0, 1).1.is_some() {
+            columns.push("l2_error_u_be".into());
+            columns.push("l2_error_p_be".into());
+        }
+    }
+    columns
 }
 
 /// `porocontact run`: set up, then step through the stages, writing the
@@ -409,7 +455,7 @@ pub fn run(
         let applied = solver::configure(scene)?;
         ts.set_from_options()?;
         let s = sim.borrow();
-        let fields = solver::register_fields(&ts, &s.disc, s.schur_pre.as_ref())?;
+        let fields = solver::register_fields(&ts.snes()?, &s.disc, s.schur_pre.as_ref())?;
         Ok((applied, fields))
     })();
     agreement.check(outcome(&configured), 0)?;
@@ -458,46 +504,8 @@ pub fn run(
     let mut writer = FieldWriter::new(out, &sim.borrow())?;
     let sides = reaction_sides(scene);
     let plate = scene.boundary.plate().map(|(s, f)| (s, f.clone()));
-    let mut columns: Vec<String> =
-        ["step", "time", "dt", "newton_iterations", "linear_iterations", "wall_seconds"].iter().map(|s| s.to_string()).collect();
-    // the row is filled in this order: base, contact, reactions, plate, probes
-    if indenter.is_some() {
-        for c in ["u_n", "u_s", "F_n", "F_s", "n_contact", "a_left", "a_right"] {
-            columns.push(c.into());
-        }
-        if indenter.as_ref().is_some_and(|i| i.friction > 0.0) {
-            columns.push("n_stick".into());
-        }
-    }
-    for s in &sides {
-        columns.push(format!("reaction_x_{}", s.name()));
-        columns.push(format!("reaction_y_{}", s.name()));
-    }
-    // the pore-pressure range: a bounded, oscillation-free field is a check
-    // of every hard case (a spurious undershoot shows first here)
-    if scene.material.has_pressure() {
-        columns.push("p_min".into());
-        columns.push("p_max".into());
-    }
-    if plate.is_some() {
-        columns.push("plate_displacement".into());
-        columns.push("plate_force".into());
-    }
-    for p in &scene.output.probes {
-        for f in ["ux", "uy", "p"] {
-            columns.push(format!("{f}_{}", p.name));
-        }
-    }
     let reference = Reference::from_scene(scene);
-    if reference.is_some() {
-        for c in ["l2_error_u", "l2_error_p", "l2_norm_u", "l2_norm_p"] {
-            columns.push(c.into());
-        }
-        if verification::decays(scene, 1.0, 1).1.is_some() {
-            columns.push("l2_error_u_be".into());
-            columns.push("l2_error_p_be".into());
-        }
-    }
+    let columns = history_columns(scene, &sides, plate.is_some(), reference.is_some());
     let history_path = out.join("history.csv");
     let history = match (&resumed, rank) {
         (Some(state), 0) => History::resume(history_path, columns, state.step).map_err(|e| Shared::error(2, e)),
@@ -876,7 +884,7 @@ pub fn run(
 }
 
 /// Reactions, plate state and probe values at the converged state, appended to `row`.
-fn post_step(
+pub(crate) fn post_step(
     sim: &mut Simulation,
     u: &Vector,
     t: f64,
@@ -961,7 +969,7 @@ fn post_step(
 /// F_n, F_s, n_contact, a_left, a_right), and the contact profile as CSV
 /// text (complete on rank 0).
 #[allow(clippy::too_many_arguments)]
-fn contact_summary(
+pub(crate) fn contact_summary(
     sim: &mut Simulation,
     u: &Vector,
     t: f64,
@@ -1034,21 +1042,21 @@ fn peak_memory_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-struct RunJson<'a> {
-    path: PathBuf,
-    scene: &'a Scene,
-    counts: &'a Unknowns,
-    petsc_version: &'a str,
-    ranks: usize,
-    options: &'a [(String, String)],
+pub(crate) struct RunJson<'a> {
+    pub(crate) path: PathBuf,
+    pub(crate) scene: &'a Scene,
+    pub(crate) counts: &'a Unknowns,
+    pub(crate) petsc_version: &'a str,
+    pub(crate) ranks: usize,
+    pub(crate) options: &'a [(String, String)],
 }
 
 impl RunJson<'_> {
-    fn write(&self, status: &str, steps: usize, wall: f64) -> Result<(), Error> {
+    pub(crate) fn write(&self, status: &str, steps: usize, wall: f64) -> Result<(), Error> {
         self.write_with(status, steps, wall, None)
     }
 
-    fn write_with(&self, status: &str, steps: usize, wall: f64, steady: Option<&serde_json::Value>) -> Result<(), Error> {
+    pub(crate) fn write_with(&self, status: &str, steps: usize, wall: f64, steady: Option<&serde_json::Value>) -> Result<(), Error> {
         let options: serde_json::Map<String, serde_json::Value> = self
             .options
             .iter()

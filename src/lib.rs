@@ -33,6 +33,7 @@ pub mod petsc;
 pub mod physics;
 pub mod scene;
 pub mod solver;
+pub mod steady;
 pub mod study;
 pub mod sweep;
 pub mod verification;

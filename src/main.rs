@@ -249,7 +249,11 @@ fn main() -> ExitCode {
             "plan" => driver::plan(&scene, &world).map(|_| None),
             _ => {
                 let options = RunOptions { scene_path: &cli.scene, resume: cli.resume };
-                driver::run(&scene, &out, &world, &version, &options, agreement).map(Some)
+                if scene.steady.is_some() {
+                    porocontact::steady::run(&scene, &out, &world, &version, agreement).map(Some)
+                } else {
+                    driver::run(&scene, &out, &world, &version, &options, agreement).map(Some)
+                }
             }
         };
         match result {

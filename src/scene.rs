@@ -355,8 +355,17 @@ pub struct Scene {
     /// Compare with this analytic solution at every step (history columns
     /// `l2_error_*`).
     pub verification: Option<ReferenceKind>,
-    /// The indenter, if the scene has one (frictionless contact).
+    /// The indenter, if the scene has one (frictionless or Coulomb contact).
     pub indenter: Option<IndenterSpec>,
+    /// Steady sliding solved in the indenter's frame (no time stages).
+    pub steady: Option<SteadySpec>,
+}
+
+/// Steady sliding in the indenter's frame: one nonlinear solve, no time.
+#[derive(Debug, Clone, Serialize)]
+pub struct SteadySpec {
+    /// V_s, m/s (> 0); the direction is the indenter's.
+    pub velocity: f64,
 }
 
 impl Scene {
@@ -617,11 +626,18 @@ mod raw {
         pub material: Material,
         pub mesh: Mesh,
         pub boundary: Boundary,
-        pub time: Time,
+        pub time: Option<Time>,
         pub output: Option<Output>,
         pub solver: Option<Solver>,
         pub verification: Option<Verification>,
         pub indenter: Option<Indenter>,
+        pub steady: Option<Steady>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Steady {
+        pub velocity: N,
     }
 
     #[derive(Deserialize)]
@@ -860,12 +876,25 @@ mod raw {
                 );
             }
 
-            if self.time.stage.is_empty() {
+            let steady = match (&self.steady, &self.time) {
+                (Some(st), Some(_)) => {
+                    return c.err("time", st.velocity.span(),
+                        "is not for a steady scene ([steady]): it is solved in the indenter's frame, where the fields do not change in time; remove [[time.stage]], or remove [steady] for a transient run".into());
+                }
+                (Some(st), None) => Some(super::SteadySpec {
+                    velocity: c.number("steady.velocity", &st.velocity, |v| v > 0.0, "> 0 (m/s; the direction is indenter.direction)")?,
+                }),
+                (None, None) => return Err(SceneError { key: "time.stage".into(), message: "at least one [[time.stage]] is required (or a [steady] section for steady sliding)".into(), line: None }),
+                (None, Some(_)) => None,
+            };
+            let no_stages = Vec::new();
+            let time_stages = self.time.as_ref().map(|t| &t.stage).unwrap_or(&no_stages);
+            if steady.is_none() && time_stages.is_empty() {
                 return Err(SceneError { key: "time.stage".into(), message: "at least one [[time.stage]] is required".into(), line: None });
             }
             let mut stages = Vec::new();
             let mut t_prev = 0.0;
-            for (i, s) in self.time.stage.iter().enumerate() {
+            for (i, s) in time_stages.iter().enumerate() {
                 let key = |k: &str| format!("time.stage[{i}].{k}");
                 let until = c.number(&key("until"), &s.until, |x| x > t_prev, &format!("> {t_prev} s (the end of the previous stage)"))?;
                 let spacing = match &s.spacing {
@@ -1030,7 +1059,20 @@ mod raw {
                 }
             };
 
+            if let Some(st) = &self.steady {
+                let span = st.velocity.span();
+                match &self.indenter {
+                    None => return c.err("steady", span, "needs an [indenter]: steady sliding is the indenter's".into()),
+                    Some(ind) => {
+                        if let Some(sh) = &ind.shear {
+                            return c.err("indenter.shear", sh.span(), "is not for a steady scene: the indenter slides at steady.velocity for ever, and the fields are solved in its frame (remove shear, or [steady] for a transient run)".into());
+                        }
+                    }
+                }
+            }
+
             Ok(super::Scene {
+                steady,
                 indenter,
                 verification,
                 title: self.title.unwrap_or_default(),

@@ -13,7 +13,7 @@
 //! solve (MUMPS LU, with an ordering Debian's MUMPS has: no METIS/SCOTCH).
 
 use crate::assembly::Discretization;
-use crate::petsc::{self, IndexSet, Mat, NullSpace, Options, Ts, Vector};
+use crate::petsc::{self, IndexSet, Mat, NullSpace, Options, Snes, Vector};
 use crate::scene::Scene;
 
 /// MUMPS ordering (ICNTL(7)): 2 = AMF, measured fastest here on these
@@ -129,7 +129,7 @@ fn rigid_body_modes(disc: &Discretization, owned_u: &[i32]) -> petsc::Result<Nul
 /// The displacement split gets the rigid-body modes as its near-null space
 /// (for GAMG), and the Schur complement is preconditioned by the
 /// fixed-stress matrix unless `-pc_fieldsplit_schur_precondition` is given.
-pub fn register_fields(ts: &Ts, disc: &Discretization, schur_pre: Option<&Mat>) -> petsc::Result<Fields> {
+pub fn register_fields(snes: &Snes, disc: &Discretization, schur_pre: Option<&Mat>) -> petsc::Result<Fields> {
     let (u, p) = disc.dofs.owned_fields();
     let comm = petsc::comm_world();
     let fields = Fields {
@@ -142,7 +142,6 @@ pub fn register_fields(ts: &Ts, disc: &Discretization, schur_pre: Option<&Mat>) 
         rigid_body_modes: rigid_body_modes(disc, &u)?,
     };
     fields.rigid_body_modes.compose_with(&fields.displacement)?;
-    let snes = ts.snes()?;
     let ksp = snes.ksp()?;
     let pc = ksp.pc()?;
     pc.fieldsplit_set_is("displacement", &fields.displacement)?;

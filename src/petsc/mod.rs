@@ -13,6 +13,7 @@ pub mod index_set;
 pub mod init;
 pub mod matrix;
 pub mod signals;
+pub mod snes;
 pub mod ts;
 pub mod vector;
 pub mod viewer;
@@ -21,7 +22,8 @@ pub use error::{PetscError, Result};
 pub use index_set::IndexSet;
 pub use init::{Options, Petsc};
 pub use matrix::{Mat, NullSpace};
-pub use ts::{CallbackError, ImplicitSystem, StepReport, Ts};
+pub use snes::{NonlinearSolver, NonlinearSystem, SolveReport};
+pub use ts::{CallbackError, ImplicitSystem, Snes, StepReport, Ts};
 pub use vector::{Scatter, Vector};
 
 /// PETSC_COMM_WORLD (valid after `Petsc::init`).

@@ -99,7 +99,7 @@ pub fn snes_reason_name(r: i32) -> &'static str {
     }
 }
 
-fn ksp_reason_name(r: i32) -> &'static str {
+pub fn ksp_reason_name(r: i32) -> &'static str {
     match r {
         1 => "KSP_CONVERGED_RTOL_NORMAL",
         9 => "KSP_CONVERGED_ATOL_NORMAL",
@@ -202,8 +202,21 @@ fn report(
     result: std::thread::Result<std::result::Result<(), CallbackError>>,
     what: &str,
 ) -> ffi::PetscErrorCode {
+    let (code, message) = callback_code(result, what);
+    if message.is_some() {
+        ctx.error = message;
+    }
+    code
+}
+
+/// A callback's outcome as a PETSc error code (raised with the message, so
+/// that PETSc's own report carries it) and the message (for ours).
+pub(super) fn callback_code(
+    result: std::thread::Result<std::result::Result<(), CallbackError>>,
+    what: &str,
+) -> (ffi::PetscErrorCode, Option<String>) {
     let message = match result {
-        Ok(Ok(())) => return 0,
+        Ok(Ok(())) => return (0, None),
         Ok(Err(e)) => format!("{what} callback failed: {e}"),
         Err(panic) => {
             let text = panic
@@ -214,13 +227,12 @@ fn report(
             format!("{what} callback panicked: {text}")
         }
     };
-    ctx.error = Some(message.clone());
     let c = CString::new(message.replace('%', "%%")).unwrap_or_default();
     let fmt = CString::new("%s").unwrap();
     let func = CString::new("porocontact_callback").unwrap();
     let file = CString::new(file!()).unwrap();
     // SAFETY: PetscError is variadic with a printf format; we pass "%s" and one C string.
-    unsafe {
+    let code = unsafe {
         ffi::PetscError(
             super::comm_self(),
             line!() as i32,
@@ -231,7 +243,8 @@ fn report(
             fmt.as_ptr(),
             c.as_ptr(),
         )
-    }
+    };
+    (code, Some(message))
 }
 
 impl Ts {
@@ -424,6 +437,11 @@ pub struct Snes<'a> {
 }
 
 impl Snes<'_> {
+    /// A view of an SNES owned elsewhere (a TS's, or a `NonlinearSolver`'s).
+    pub(super) fn from_raw(raw: ffi::SNES) -> Self {
+        Snes { raw, _ts: PhantomData }
+    }
+
     pub fn converged_reason(&self) -> Result<i32> {
         let mut r = 0;
         call!(SNESGetConvergedReason(self.raw, &mut r))?;

@@ -518,6 +518,36 @@ pub fn friction_ncp(
     }
 }
 
+/// The Coulomb row of steady sliding, in the indenter's frame: every
+/// point in contact slips, one way, so the tangential multiplier is the
+/// full friction force with a known sign,
+///
+/// ```text
+/// Open (λ_n - c_n g ≤ 0):  C_t = λ_t                       (as friction_ncp)
+/// Slip (otherwise):        C_t = λ_t - μ ξ σ,  ξ = λ_n - c_n g
+///                          ∂C/∂λ_t = 1, ∂C/∂λ_n = -μσ, ∂C/∂u = μ σ c_n n
+/// ```
+///
+/// `sigma` (±1) is the direction of λ_t along the tangent t: opposite to
+/// the node's slip relative to the indenter. In the transient law that is
+/// σ = sign(λ_t - c_t s) on the slip branch, which for a sliding step is
+/// -sign(s); the caller passes the steady value of -sign(s).
+pub fn steady_slip_ncp(lambda_n: f64, lambda_t: f64, circle: &Circle, x: [f64; 2], sigma: f64, p: &FrictionParams) -> FrictionRow {
+    let fr = circle.frame(x);
+    let a = augmented_normal(lambda_n, fr.r - circle.radius, p.c_n);
+    if a <= 0.0 || a.is_nan() {
+        return FrictionRow { residual: lambda_t, d_lambda_n: 0.0, d_lambda_t: 1.0, d_u: [0.0; 2], state: FrictionState::Open };
+    }
+    let k = p.mu * sigma * p.c_n;
+    FrictionRow {
+        residual: lambda_t - p.mu * a * sigma,
+        d_lambda_n: -p.mu * sigma,
+        d_lambda_t: 1.0,
+        d_u: [k * fr.n[0], k * fr.n[1]],
+        state: FrictionState::Slip,
+    }
+}
+
 /// Total force ON THE INDENTER (N/m): minus the sum of the nodal contact
 /// forces on the substrate, `F = -Σ f_sub`. Sum only over the nodes this
 /// process owns and reduce across processes afterwards.
@@ -1365,5 +1395,36 @@ mod tests {
             assert_close(l[2], r[2], 1e-12, K * R, "mirror lambda_n");
             assert_close(l[3], -r[3], 1e-12, K * R, "mirror lambda_t");
         }
+    }
+
+    #[test]
+    fn steady_slip_row_is_the_transient_slip_branch() {
+        // A node held back while the indenter moved (the slip case above):
+        // the transient row is on its slip branch with some σ; the steady
+        // row given that σ is the same row, value and derivatives, and its
+        // derivatives match finite differences.
+        let fc = FrictionCase::new(0.5);
+        let u = [fc.u_old[0] + 2e-5, fc.u_old[1] - 1e-5];
+        let (ln, lt) = (0.4, -0.1);
+        let transient = fc.row(u, ln, lt);
+        assert_eq!(transient.state, FrictionState::Slip);
+        let sigma = -fc.slip(u).s.signum();
+        let x = [fc.x_ref[0] + u[0], fc.x_ref[1] + u[1]];
+        let steady = steady_slip_ncp(ln, lt, &fc.circle, x, sigma, &fc.p);
+        assert_eq!(steady, transient);
+        let row = |u: [f64; 2], ln: f64, lt: f64| {
+            steady_slip_ncp(ln, lt, &fc.circle, [fc.x_ref[0] + u[0], fc.x_ref[1] + u[1]], sigma, &fc.p)
+        };
+        let (hu, hl) = (1e-7 * R, 1e-7);
+        assert_close(steady.d_lambda_n, fd(|e| row(u, ln + e, lt).residual, 0.0, hl), 1e-6, 1.0, "dC/dlambda_n");
+        assert_close(steady.d_lambda_t, fd(|e| row(u, ln, lt + e).residual, 0.0, hl), 1e-6, 1.0, "dC/dlambda_t");
+        for j in 0..2 {
+            let d = fd(|e| row(shift(u, j, e), ln, lt).residual, 0.0, hu);
+            assert_close(steady.d_u[j], d, 1e-6, fc.p.c_n, "dC/du");
+        }
+        // open: the multiplier is released
+        let far = [fc.x_ref[0], fc.x_ref[1] - 0.5 * R];
+        let open = steady_slip_ncp(0.0, 0.3, &fc.circle, far, sigma, &fc.p);
+        assert_eq!((open.state, open.residual), (FrictionState::Open, 0.3));
     }
 }

@@ -97,6 +97,47 @@ pub fn element_matrices(
     }
 }
 
+/// The transport term of the mass balance in the indenter's frame, for
+/// steady sliding at horizontal velocity `vx` (m/s, signed: the indenter's
+/// ẋ_c), with the pressure rows scaled by the reference time `tau` (s) as
+/// the transient rows are by Δt.
+///
+/// In the frame ξ = x - x_c(t) a steady field does not change, so the
+/// material rate of the volumetric strain is ε̇_v = -vx ∂ε_v/∂ξ, and the
+/// transient row -Δt ∫ w div(∂u/∂t) becomes, after an integration by parts,
+///
+/// ```text
+/// -τ ∫ w (-vx ∂_ξ ε_v) dΩ = -τ vx ∫ (∂_ξ w) ε_v dΩ + τ vx ∮ w ε_v n_ξ dΓ
+/// ```
+///
+/// The integrated form is the one that holds for a discontinuous ε_v (the
+/// divergence of a C0 field jumps across element edges, so ∂_ξ ε_v has a
+/// line part the element-wise derivative would miss). The boundary term
+/// lives on the vertical sides only (n_ξ = 0 on top and bottom); it is
+/// zero on a drained side (w = 0 there) and is dropped on an impermeable
+/// one, where the far field (tens of contact widths away) has ε_v ≈ 0.
+///
+/// Fills the n×n matrix `c` (row-major, pressure rows × displacement
+/// columns, zero elsewhere): R_p += c U.
+pub fn convective_matrix(re: &ReferenceElement, h: [f64; 2], vx: f64, tau: f64, c: &mut [f64]) {
+    let n = local_size(re, true);
+    c[..n * n].fill(0.0);
+    let (jx, jy) = (2.0 / h[0], 2.0 / h[1]);
+    let det = 0.25 * h[0] * h[1];
+    let (nu, np) = (re.n_u, re.n_p);
+    let po = 2 * nu;
+    for (q, &(_, _, w)) in re.qpoints.iter().enumerate() {
+        let f = -tau * vx * w * det;
+        for b in 0..np {
+            let wx = re.p_dxi[q * np + b] * jx * f;
+            for i in 0..nu {
+                c[(po + b) * n + 2 * i] += wx * re.u_dxi[q * nu + i] * jx;
+                c[(po + b) * n + 2 * i + 1] += wx * re.u_deta[q * nu + i] * jy;
+            }
+        }
+    }
+}
+
 /// The element matrices of a rectangle split by how they scale with its size:
 /// with a = hy/hx and b = hx/hy (d/dx = (2/hx) d/dξ, dΩ = hx hy/4 dξ dη),
 ///
@@ -429,6 +470,39 @@ mod tests {
         for b in 0..4 {
             for c in 0..4 {
                 assert!(((s1[b * 4 + c] - s[b * 4 + c]) - a[(po + b) * n + po + c]).abs() < 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn convective_matrix_integrates_the_strain_against_the_pressure_gradient() {
+        // u = (x^2/2, x y) on [0, 0.3] x [0, 0.2] (exact in Q2): ε_v = 2x.
+        // Row b of C U is -τ vx ∫ ∂_x w_b 2x dΩ; with w_b bilinear,
+        // ∂_x w_b = ±(1/hx)(y/hy or 1 - y/hy), so ∫ = ±(1/hx)(hy/2) ∫ 2x dx
+        // = ±(hy/hx) hx²/2 = ±hx hy/2 (the sign: + for the right corners).
+        let re = ReferenceElement::new(ElementPair::Q2Q1);
+        let n = local_size(&re, true);
+        let (hx, hy, vx, tau) = (0.3, 0.2, -0.7, 2.0);
+        let mut c = vec![0.0; n * n];
+        convective_matrix(&re, [hx, hy], vx, tau, &mut c);
+        let mut u = vec![0.0; n];
+        for (k, (x, y)) in nodes(&re).into_iter().enumerate() {
+            u[2 * k] = 0.5 * x * x;
+            u[2 * k + 1] = x * y;
+        }
+        let po = 2 * re.n_u;
+        for b in 0..4 {
+            let r: f64 = (0..n).map(|j| c[(po + b) * n + j] * u[j]).sum();
+            let (xi, _) = re.u_node_ref([0, 2, 6, 8][b]);
+            let expected = -tau * vx * xi.signum() * hx * hy / 2.0;
+            assert!((r - expected).abs() < 1e-14, "row {b}: {r} vs {expected}");
+        }
+        // nothing outside the pressure-displacement block
+        for i in 0..n {
+            for j in 0..n {
+                if i < po || j >= po {
+                    assert_eq!(c[i * n + j], 0.0);
+                }
             }
         }
     }
