@@ -1,0 +1,159 @@
+//! Steady sliding solved in the indenter's frame (`[steady]`, src/steady.rs):
+//! the scene's refusals, the exact Jacobian, one rank against two, the
+//! drained and undrained limits, Coulomb friction, and agreement with the
+//! transient solver. Reduced: a 0.6 m x 0.15 m domain with 2 mm elements
+//! under the contact (tests/common::small_indent_mesh), except where said.
+
+mod common;
+use std::collections::HashMap;
+
+use common::*;
+
+/// configs/slide_steady.toml on the small mesh, at `velocity` m/s.
+fn small_steady(velocity: f64) -> String {
+    let s = small_indent_mesh(&config("slide_steady.toml"));
+    edit(&s, "velocity = 0.7e-3", &format!("velocity = {velocity:e}"))
+}
+
+fn run_json(out: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap()
+}
+
+fn only_row(out: &std::path::Path) -> HashMap<String, f64> {
+    let h = history(out);
+    assert_eq!(h.len(), 1, "a steady run writes one history row");
+    h.into_iter().next().unwrap()
+}
+
+#[test]
+fn a_steady_scene_refuses_time_stages_shear_and_a_missing_indenter_before_writing() {
+    let base = config("slide_steady.toml");
+    let cases = [
+        ("time", edit(&base, "[output]", "[[time.stage]]\nuntil = 1.0\nsteps = 2\n\n[output]"), "indenter's frame"),
+        ("indenter.shear", edit(&base, "direction = \"left\"", "direction = \"left\"\nshear = [[0.0, 0.0], [1.0, 1.0e-3]]"), "its frame"),
+        ("steady.velocity", edit(&base, "velocity = 0.7e-3", "velocity = -0.7e-3"), "> 0"),
+    ];
+    for (key, scene, words) in cases {
+        let dir = workdir(&format!("steady_refused_{}", key.replace('.', "_")));
+        let path = dir.join("scene.toml");
+        std::fs::write(&path, scene).unwrap();
+        let out = dir.join("out");
+        let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{key}: {err}");
+        assert!(err.contains(&format!("`{key}`")) && err.contains(words), "{key}: {err}");
+        assert!(!out.exists(), "{key}: an output folder was written");
+    }
+}
+
+#[test]
+fn the_steady_jacobian_matches_finite_differences_with_friction() {
+    // every Newton iterate of a frictional steady solve, on a 4 mm mesh
+    let s = edit(&small_steady(0.7e-3), "h_min = 2.0e-3", "h_min = 4.0e-3");
+    let s = edit(&s, "direction = \"left\"", "direction = \"left\"\nfriction = 0.3");
+    let (ratios, text) = fd_jacobian_check("steady_fd", &s);
+    assert!(ratios.len() >= 3, "too few Newton iterates checked:\n{text}");
+    // PETSc: O(1e-8) means correct; measured 1e-10 .. 1.3e-9
+    assert!(ratios.iter().all(|&r| r < 1e-7), "{ratios:?}");
+}
+
+#[test]
+fn one_and_two_ranks_give_the_same_steady_state() {
+    let s = edit(&small_steady(0.7e-3), "direction = \"left\"", "direction = \"left\"\nfriction = 0.2");
+    let one = only_row(&run_scene("steady_1rank", &s, 1, &[]));
+    let two = only_row(&run_scene("steady_2ranks", &s, 2, &[]));
+    for k in ["F_n", "F_s", "a_left", "a_right", "p_min", "p_max", "n_contact", "reaction_x_bottom"] {
+        let (a, b) = (one[k], two[k]);
+        assert!((a - b).abs() <= 1e-8 * a.abs().max(1e-12), "{k}: {a} on one rank, {b} on two");
+    }
+}
+
+/// A scene made elastic: no fluid keys.
+fn elastic(scene: &str, nu: &str) -> String {
+    let s = edit(scene, "model = \"poroelastic\"", "model = \"elastic\"");
+    let s = edit(&s, "poisson_ratio = 0.28", &format!("poisson_ratio = {nu}"));
+    let s = edit(&s, "permeability = 9.9e-9\n", "");
+    let s = edit(&s, "fluid_viscosity = 1.0e3\n", "");
+    s.replace("fluid = \"drained\"\n", "").replace("fluid = \"impermeable\"\n", "")
+}
+
+#[test]
+fn slow_sliding_is_the_drained_control_and_fast_sliding_the_undrained_one() {
+    // The limits of V_s a / D, on the paper's domain at R/30: at 1e-9 m/s
+    // (V a/D ~ 1e-5) the gel drains as it is loaded, and F_n is the
+    // elastic control's (nu = 0.28, the same steady scene without fluid:
+    // static indentation); at 10 m/s (V a/D ~ 1e5) it has no time to
+    // drain, and F_n is the undrained control's (configs/indent_undrained:
+    // the transient model with k = 0, here at R/30). Either way F_s -> 0.
+    let base = config("slide_steady.toml");
+    let drained = only_row(&run_scene("steady_drained_control", &elastic(&base, "0.28"), 1, &[]));
+    let u = config("indent_undrained.toml");
+    let u = edit(&u, "h_min = 2.5e-4               # R/120", "h_min = 1.0e-3");
+    let u = edit(&u, "fine_x = [-0.012, 0.012]", "fine_x = [-0.015, 0.03]");
+    let u = u.split("[[time.stage]]").take(2).collect::<Vec<_>>().join("[[time.stage]]");
+    let undrained = history(&run_scene("steady_undrained_control", &u, 1, &[])).pop().unwrap();
+    let slow = only_row(&run_scene("steady_slow", &edit(&base, "velocity = 0.7e-3", "velocity = 1e-9"), 1, &[]));
+    let fast = only_row(&run_scene("steady_fast", &edit(&base, "velocity = 0.7e-3", "velocity = 10.0"), 1, &[]));
+    eprintln!(
+        "F_n: drained control {:.4}, slow {:.4}; undrained control {:.4}, fast {:.4}; F_s slow {:.3e}, fast {:.3e}",
+        drained["F_n"], slow["F_n"], undrained["F_n"], fast["F_n"], slow["F_s"], fast["F_s"]
+    );
+    assert!((slow["F_n"] / drained["F_n"] - 1.0).abs() < 1e-4, "slow: {} vs {}", slow["F_n"], drained["F_n"]);
+    // measured 0.7 % low (VERIFICATION.md: the fast limit)
+    assert!((fast["F_n"] / undrained["F_n"] - 1.0).abs() < 1e-2, "fast: {} vs {}", fast["F_n"], undrained["F_n"]);
+    // a symmetric contact: F_s a tiny part of F_n (0.7 mm/s gives 1.3 %)
+    assert!(slow["F_s"].abs() < 1e-5 * slow["F_n"], "slow F_s {}", slow["F_s"]);
+    assert!(fast["F_s"].abs() < 1e-3 * fast["F_n"], "fast F_s {}", fast["F_s"]);
+    // (the mesh is not symmetric about the indenter: the half-widths, to
+    // the outermost node in contact, agree to the node positions' 3e-5)
+    assert!((slow["a_left"] / slow["a_right"] - 1.0).abs() < 1e-4, "{} {}", slow["a_left"], slow["a_right"]);
+}
+
+#[test]
+fn steady_coulomb_sliding_matches_the_transient_solver_and_every_node_slips_one_way() {
+    // Elastic sliding with mu = 0.3 reaches its steady state as soon as the
+    // whole contact slips (no diffusion): the transient solver's last steps,
+    // 10 mm into the slide, against the steady solve on the same mesh.
+    let mu = 0.3;
+    let with_mu = |s: &str| edit(s, "direction = \"left\"", &format!("direction = \"left\"\nfriction = {mu}"));
+    let steady = only_row(&run_scene("steady_mu_elastic", &with_mu(&elastic(&small_steady(0.7e-3), "0.28")), 1, &[]));
+    let t = small_indent_mesh(&config("slide.toml"));
+    let t = edit(&t, "fine_x = [-0.045, 0.012]", "fine_x = [-0.025, 0.012]");
+    let t = edit(&t, "[43.157, 0.03]", "[14.586, 0.01]");
+    let t = edit(&t, "until = 43.157\nsteps = 60", "until = 14.586\nsteps = 20");
+    let transient = history(&run_scene("transient_mu_elastic", &with_mu(&elastic(&t, "0.28")), 1, &[])).pop().unwrap();
+    eprintln!("mu = {mu}, elastic: F_s {:.5} steady, {:.5} transient; F_n {:.4}, {:.4}", steady["F_s"], transient["F_s"], steady["F_n"], transient["F_n"]);
+    for k in ["F_s", "F_n"] {
+        assert!((steady[k] / transient[k] - 1.0).abs() < 1e-3, "{k}: {} steady, {} transient", steady[k], transient[k]);
+    }
+    // the poroelastic gel: friction adds about mu F_n to its own F_s
+    let poro = small_steady(0.7e-3);
+    let out = run_scene("steady_mu_poro", &with_mu(&poro), 1, &[]);
+    let p = only_row(&out);
+    let p0 = only_row(&run_scene("steady_mu0_poro", &poro, 1, &[]));
+    let expected = mu * p["F_n"] + p0["F_s"];
+    assert!((p["F_s"] / expected - 1.0).abs() < 0.05, "poroelastic: F_s = {} vs mu F_n + F_s(mu=0) = {expected}", p["F_s"]);
+    assert_eq!(run_json(&out)["steady_state"]["slip_reversals"], 0);
+}
+
+#[test]
+fn a_steady_run_writes_the_files_of_a_transient_run() {
+    let out = run_scene("steady_files", &small_steady(0.7e-3), 1, &[]);
+    let run = run_json(&out);
+    assert_eq!(run["status"], "completed");
+    let st = &run["steady_state"];
+    assert_eq!(st["method"], "comoving");
+    assert_eq!(st["velocity"], 0.7e-3);
+    // Pe_1 = V a / (4 D) with a the mean half-width: its definition
+    let a = 0.5 * (st["a_left"].as_f64().unwrap() + st["a_right"].as_f64().unwrap());
+    let d = run["derived"]["diffusivity"].as_f64().unwrap();
+    assert!((st["Pe_1"].as_f64().unwrap() - 0.7e-3 * a / (4.0 * d)).abs() < 1e-12);
+    assert!(st["snes_iterations"].as_u64().unwrap() >= 2);
+    for f in ["history.csv", "fields.pvd", "contact/step_00001.csv", "checkpoint/state.ckpt"] {
+        assert!(out.join(f).exists(), "{f} is missing");
+    }
+    // the columns of a transient run's last row, the force balance closed
+    let r = only_row(&out);
+    assert!((r["F_s"] - r["reaction_x_bottom"]).abs() < 1e-6 * r["F_n"]);
+    assert!((r["F_n"] - r["reaction_y_bottom"]).abs() < 1e-6 * r["F_n"]);
+}
