@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Instant;
 
-use crate::output::vtk::write_atomically;
+use crate::output::atomic::write_atomically;
 
 /// Merge `set` into `t`: tables merge key by key, anything else replaces;
 /// a key with dots ("mesh.x") addresses nested tables.

@@ -14,7 +14,7 @@ use serde::Deserialize;
 
 use crate::batch::{check_labels, half_time, last_profile, run_all, slug, Job, Table, Variant};
 use crate::output::svg::{Plot, Series};
-use crate::output::vtk::write_atomically;
+use crate::output::atomic::write_atomically;
 use crate::scene::{Scene, SceneError};
 
 type Error = Box<dyn std::error::Error>;

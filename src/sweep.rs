@@ -25,7 +25,7 @@ use serde::Deserialize;
 use crate::analytic::Hertz;
 use crate::batch::{check_labels, half_time, last_profile, run_all, slug, Done, Job, Table, Variant};
 use crate::output::svg::{Plot, Series, VLine};
-use crate::output::vtk::write_atomically;
+use crate::output::atomic::write_atomically;
 use crate::scene::{Scene, SceneError};
 
 /// The indentation rate of all the paper's loading programs (Sec. 2.2).
