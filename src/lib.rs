@@ -18,11 +18,18 @@
 //!   the paper's figures) and `study` (what accuracy costs).
 #![deny(unsafe_code)]
 
+/// The error of a step that can fail in many ways (a file, PETSc, a refused
+/// input): callers that care about the kind downcast it (e.g. to
+/// [`collective::Shared`] or [`config::Refused`]).
+pub type Error = Box<dyn std::error::Error>;
+
+
 pub mod analytic;
 pub mod assembly;
 pub mod batch;
 pub mod checkpoint;
 pub mod collective;
+pub mod config;
 pub mod dofs;
 pub mod driver;
 pub mod fe;

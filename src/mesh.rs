@@ -9,8 +9,79 @@
 //! Numbering: element (i, j) has index `i * ny + j` (i along x). Nodes lie on
 //! a grid of `(order*nx + 1) x (order*ny + 1)` points (order 2 adds the edge
 //! midpoints and centres of Q2), node (I, J) has index `I * NJ + J`.
+//!
+//! The specification types ([`MeshSpec`], [`ElementPair`], [`Side`]) are
+//! defined here and re-exported by the scene, which validates them: the
+//! scene depends on the mesh (it counts the elements a file asks for), and
+//! the mesh depends on nothing else of the crate.
 
-use crate::scene::{MeshSpec, Side};
+use serde::Serialize;
+
+/// The finite element pair: displacement and pressure spaces.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ElementPair {
+    /// Taylor-Hood: biquadratic displacement, bilinear pressure (inf-sup stable).
+    Q2Q1,
+    /// Equal order bilinear (ABAQUS CPE4P); not inf-sup stable.
+    Q1Q1,
+}
+
+impl ElementPair {
+    /// Polynomial order of the displacement field.
+    pub fn displacement_order(self) -> usize {
+        match self {
+            ElementPair::Q2Q1 => 2,
+            ElementPair::Q1Q1 => 1,
+        }
+    }
+}
+
+/// The `[mesh]` section of a scene, validated (`crate::scene`).
+#[derive(Debug, Clone, Serialize)]
+pub struct MeshSpec {
+    /// [x_min, x_max], m
+    pub x: [f64; 2],
+    /// [y_min, y_max], m
+    pub y: [f64; 2],
+    pub elements: ElementPair,
+    /// The uniform fine box [x0, x1] x [y0, y1], m.
+    pub fine_x: [f64; 2],
+    pub fine_y: [f64; 2],
+    /// Element size in the fine box, m.
+    pub h_min: f64,
+    /// Geometric growth ratio of element sizes away from the fine box.
+    pub growth: f64,
+}
+
+/// The four sides, in the order used everywhere: left, right, bottom, top.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    Left,
+    Right,
+    Bottom,
+    Top,
+}
+
+impl Side {
+    pub const ALL: [Side; 4] = [Side::Left, Side::Right, Side::Bottom, Side::Top];
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+            Side::Bottom => "bottom",
+            Side::Top => "top",
+        }
+    }
+    /// Component (0 = x, 1 = y) of the displacement normal to this side.
+    pub fn normal_component(self) -> usize {
+        match self {
+            Side::Left | Side::Right => 0,
+            Side::Bottom | Side::Top => 1,
+        }
+    }
+}
 
 /// Edge coordinates along one axis: uniform in [fine_lo, fine_hi], graded outside.
 pub fn graded_axis(lo: f64, hi: f64, fine_lo: f64, fine_hi: f64, h: f64, growth: f64) -> Vec<f64> {
@@ -260,7 +331,7 @@ mod tests {
         let spec = MeshSpec {
             x: [0.0, 1.0],
             y: [0.0, 1.0],
-            elements: crate::scene::ElementPair::Q2Q1,
+            elements: ElementPair::Q2Q1,
             fine_x: [0.0, 1.0],
             fine_y: [0.0, 1.0],
             h_min: 0.25,

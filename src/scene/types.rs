@@ -1,0 +1,284 @@
+//! The validated values of a scene, in SI units.
+
+use serde::Serialize;
+
+use super::{MeshSpec, Side};
+
+/// `points` (times not decreasing) at time `t`, linear between the two
+/// samples around it (the first such pair of a repeated time); None
+/// outside the samples' span.
+pub fn interpolate(points: &[(f64, f64)], t: f64) -> Option<f64> {
+    points.windows(2).find_map(|w| {
+        let ((ta, fa), (tb, fb)) = (w[0], w[1]);
+        (t >= ta && t <= tb && tb > ta).then(|| fa + (fb - fa) * (t - ta) / (tb - ta))
+    })
+}
+
+/// A piecewise-linear function of time given by (time, value) points;
+/// constant beyond the first and last points.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Program {
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Program {
+    pub fn constant(v: f64) -> Program {
+        Program {
+            points: vec![(0.0, v)],
+        }
+    }
+
+    pub fn value(&self, t: f64) -> f64 {
+        let p = &self.points;
+        if t <= p[0].0 {
+            return p[0].1;
+        }
+        interpolate(p, t).unwrap_or(p[p.len() - 1].1)
+    }
+
+    /// The times at which the program has a kink (step schedules should hit them).
+    pub fn breakpoints(&self) -> impl Iterator<Item = f64> + '_ {
+        self.points.iter().map(|p| p.0)
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+pub enum Material {
+    /// Linear elastic solid: no pressure unknowns.
+    Elastic {
+        /// G, Pa
+        shear_modulus: f64,
+        /// nu
+        poisson_ratio: f64,
+    },
+    /// Linear Biot poroelasticity with incompressible constituents (paper eq. 1-3).
+    Poroelastic {
+        /// G, Pa
+        shear_modulus: f64,
+        /// drained nu
+        poisson_ratio: f64,
+        /// intrinsic permeability k, m^2
+        permeability: f64,
+        /// fluid viscosity eta, Pa s
+        fluid_viscosity: f64,
+    },
+}
+
+impl Material {
+    pub fn shear_modulus(&self) -> f64 {
+        match *self {
+            Material::Elastic { shear_modulus, .. } | Material::Poroelastic { shear_modulus, .. } => {
+                shear_modulus
+            }
+        }
+    }
+    pub fn poisson_ratio(&self) -> f64 {
+        match *self {
+            Material::Elastic { poisson_ratio, .. } | Material::Poroelastic { poisson_ratio, .. } => {
+                poisson_ratio
+            }
+        }
+    }
+    /// Lame's first parameter of the (drained) skeleton, Pa.
+    pub fn lame_lambda(&self) -> f64 {
+        let (g, nu) = (self.shear_modulus(), self.poisson_ratio());
+        2.0 * g * nu / (1.0 - 2.0 * nu)
+    }
+    /// Darcy mobility k/eta, m^2/(Pa s); zero for the elastic model.
+    pub fn mobility(&self) -> f64 {
+        match *self {
+            Material::Elastic { .. } => 0.0,
+            Material::Poroelastic {
+                permeability,
+                fluid_viscosity,
+                ..
+            } => permeability / fluid_viscosity,
+        }
+    }
+    /// Consolidation coefficient D = (k/eta) 2G(1-nu)/(1-2nu), m^2/s (paper eq. 6).
+    pub fn diffusivity(&self) -> f64 {
+        let (g, nu) = (self.shear_modulus(), self.poisson_ratio());
+        self.mobility() * 2.0 * g * (1.0 - nu) / (1.0 - 2.0 * nu)
+    }
+    pub fn has_pressure(&self) -> bool {
+        matches!(self, Material::Poroelastic { .. })
+    }
+}
+
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum SolidBc {
+    /// u = 0
+    Fixed,
+    /// zero normal displacement, free tangential
+    Roller,
+    /// zero traction
+    Free,
+    /// prescribed traction (Pa), programs of time
+    Traction { x: Program, y: Program },
+    /// A rigid plate: the normal displacement of the whole side is one shared
+    /// unknown, loaded by a total normal force (N/m, along +y for top/bottom,
+    /// +x for left/right); tangential displacement free.
+    Plate { force: Program },
+}
+
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum FluidBc {
+    /// p = 0
+    Drained,
+    /// zero normal flux
+    Impermeable,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SideBc {
+    pub solid: SolidBc,
+    /// None for an elastic material.
+    pub fluid: Option<FluidBc>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Boundaries {
+    pub left: SideBc,
+    pub right: SideBc,
+    pub bottom: SideBc,
+    pub top: SideBc,
+}
+
+impl Boundaries {
+    pub fn side(&self, s: Side) -> &SideBc {
+        match s {
+            Side::Left => &self.left,
+            Side::Right => &self.right,
+            Side::Bottom => &self.bottom,
+            Side::Top => &self.top,
+        }
+    }
+    /// The side carrying a rigid plate, if any (at most one is allowed).
+    pub fn plate(&self) -> Option<(Side, &Program)> {
+        Side::ALL.iter().find_map(|&s| match &self.side(s).solid {
+            SolidBc::Plate { force } => Some((s, force)),
+            _ => None,
+        })
+    }
+}
+
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Spacing {
+    Uniform,
+    Geometric,
+    /// TSAdapt chooses the steps from a local error estimate.
+    Adaptive,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Stage {
+    /// End time of the stage, s.
+    pub until: f64,
+    pub steps: usize,
+    pub spacing: Spacing,
+    /// First step of a geometric or adaptive stage, s.
+    pub first_step: Option<f64>,
+    /// Relative local-error tolerance of an adaptive stage.
+    pub tolerance: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Probe {
+    pub name: String,
+    pub x: f64,
+    pub y: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct OutputSpec {
+    /// Write fields every this many steps (0: only the last step).
+    pub every: usize,
+    pub probes: Vec<Probe>,
+}
+
+/// The rigid circular indenter acting on the top surface.
+#[derive(Debug, Clone, Serialize)]
+pub struct IndenterSpec {
+    /// R, m
+    pub radius: f64,
+    /// Indentation depth u_n(t), m (positive into the substrate): the
+    /// centre is R - u_n above the undeformed surface.
+    pub depth: Program,
+    /// Sliding distance u_s(t), m, along `direction`.
+    pub shear: Program,
+    /// Sliding direction: -1 (to the left, as in the paper) or +1.
+    pub direction: f64,
+    /// Initial horizontal position of the centre, m.
+    pub x0: f64,
+    /// x-range of the surface nodes that carry contact unknowns, m.
+    pub window: [f64; 2],
+    /// Complementarity constant c_n of the normal NCP (and c_t of the
+    /// tangential one), Pa.
+    pub complementarity: f64,
+    /// Coulomb friction coefficient mu (0: frictionless, no tangential
+    /// unknowns).
+    pub friction: f64,
+    /// Complementarity constant c_t of the Coulomb NCP, Pa.
+    pub complementarity_tangential: f64,
+    /// Steady-state detection during sliding: F_s is steady when its means
+    /// over the last two sliding distances of this length (m) agree to
+    /// `steady_tolerance`; None: no detection.
+    pub steady_distance: Option<f64>,
+    pub steady_tolerance: f64,
+    /// End the run when the steady state is reached.
+    pub stop_at_steady: bool,
+}
+
+impl IndenterSpec {
+    /// Centre at time t, for a surface at height `top`.
+    pub fn centre(&self, t: f64, top: f64) -> [f64; 2] {
+        [self.x0 + self.direction * self.shear.value(t), top + self.radius - self.depth.value(t)]
+    }
+
+    /// Coulomb friction acts (mu > 0): the contact nodes carry tangential
+    /// multipliers. With mu = 0 they have none (frictionless contact).
+    pub fn is_frictional(&self) -> bool {
+        self.friction > 0.0
+    }
+}
+
+/// How far from the indenter's centre the contact can reach at indentation
+/// `depth` (m), with room: half again the chord half-width sqrt(2 R depth)
+/// of a circle of radius R cut at that depth (the substrate's surface rises
+/// around the indenter and the contact spreads beyond the chord), plus two
+/// elements of size `h_min`. The contact window and a sweep's fine mesh
+/// band are this far either side of the indenter's path.
+pub fn contact_reach(radius: f64, depth: f64, h_min: f64) -> f64 {
+    1.5 * (2.0 * radius * depth).sqrt() + 2.0 * h_min
+}
+
+/// An analytic problem whose solution the run is compared with.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceKind {
+    Terzaghi,
+    Mandel,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Scene {
+    pub title: String,
+    pub material: Material,
+    pub mesh: MeshSpec,
+    pub boundary: Boundaries,
+    pub stages: Vec<Stage>,
+    pub output: OutputSpec,
+    /// PETSc options from the scene (name with '-', value), applied unless
+    /// the command line, PETSC_OPTIONS or an options file set them.
+    pub solver_options: Vec<(String, String)>,
+    /// Compare with this analytic solution at every step (history columns
+    /// `l2_error_*`).
+    pub verification: Option<ReferenceKind>,
+    /// The indenter, if the scene has one (normal contact, and Coulomb
+    /// friction when `indenter.friction > 0`).
+    pub indenter: Option<IndenterSpec>,
+}

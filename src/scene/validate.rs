@@ -1,0 +1,369 @@
+//! From the file's layer to validated values: one function per section of
+//! the file, in the order of the file, each refusing a value with its key,
+//! its line and what is allowed.
+
+use toml::Spanned;
+
+use super::raw::{self, Pair};
+use super::{
+    contact_reach, Boundaries, ElementPair, FluidBc, IndenterSpec, Material, MeshSpec, OutputSpec, Probe, Program, ReferenceKind, Scene,
+    SceneError, Side, SideBc, SolidBc, Spacing, Stage,
+};
+use crate::config::{show, Checker};
+
+impl raw::Scene {
+    pub fn validate(self, text: &str) -> Result<Scene, SceneError> {
+        let c = Checker { text };
+        let material = self.material.validate(&c)?;
+        let mesh = self.mesh.validate(&c)?;
+        let boundary = self.boundary.validate(&c, material.has_pressure())?;
+        let stages = self.time.validate(&c)?;
+        let output = match &self.output {
+            None => OutputSpec { every: 1, probes: Vec::new() },
+            Some(o) => o.validate(&c, &mesh)?,
+        };
+        let solver_options = solver_options(&c, self.solver.as_ref())?;
+        let verification = verification(&c, self.verification.as_ref(), &material)?;
+        let indenter = match &self.indenter {
+            None => None,
+            Some(ind) => Some(ind.validate(&c, &material, &mesh, &boundary, &self.boundary)?),
+        };
+        Ok(Scene {
+            indenter,
+            verification,
+            title: self.title.unwrap_or_default(),
+            material,
+            mesh,
+            boundary,
+            stages,
+            output,
+            solver_options,
+        })
+    }
+}
+
+impl raw::Material {
+    fn validate(&self, c: &Checker) -> Result<Material, SceneError> {
+        let model = c.choice("material.model", &self.model, &["elastic", "poroelastic"])?;
+        let g = c.number("material.shear_modulus", &self.shear_modulus, |x| x > 0.0, "> 0 (Pa)")?;
+        let nu = c.number(
+            "material.poisson_ratio",
+            &self.poisson_ratio,
+            |x| x > -1.0 && x < 0.5,
+            "in (-1, 0.5) (the drained Poisson ratio; use model = \"poroelastic\" with permeability = 0 for the incompressible limit)",
+        )?;
+        if model == "elastic" {
+            for (k, v) in [("permeability", &self.permeability), ("fluid_viscosity", &self.fluid_viscosity)] {
+                c.only_for(&format!("material.{k}"), v, false, "model = \"poroelastic\"")?;
+            }
+            return Ok(Material::Elastic { shear_modulus: g, poisson_ratio: nu });
+        }
+        let missing = |k: &str| c.error(&format!("material.{k}"), self.model.span(), "is required for model = \"poroelastic\"".into());
+        let k = self.permeability.as_ref().ok_or_else(|| missing("permeability"))?;
+        let eta = self.fluid_viscosity.as_ref().ok_or_else(|| missing("fluid_viscosity"))?;
+        Ok(Material::Poroelastic {
+            shear_modulus: g,
+            poisson_ratio: nu,
+            permeability: c.number("material.permeability", k, |x| x >= 0.0, ">= 0 (m^2; 0 gives the undrained limit)")?,
+            fluid_viscosity: c.number("material.fluid_viscosity", eta, |x| x > 0.0, "> 0 (Pa s)")?,
+        })
+    }
+}
+
+impl raw::Mesh {
+    fn validate(&self, c: &Checker) -> Result<MeshSpec, SceneError> {
+        let x = c.interval("mesh.x", &self.x, "m")?;
+        let y = c.interval("mesh.y", &self.y, "m")?;
+        let elements = match &self.elements {
+            None => ElementPair::Q2Q1,
+            Some(v) => match c.choice("mesh.elements", v, &["Q2Q1", "Q1Q1"])? {
+                "Q2Q1" => ElementPair::Q2Q1,
+                _ => ElementPair::Q1Q1,
+            },
+        };
+        let fine_x = match &self.fine_x {
+            None => x,
+            Some(v) => c.interval("mesh.fine_x", v, "m")?,
+        };
+        let fine_y = match &self.fine_y {
+            None => y,
+            Some(v) => c.interval("mesh.fine_y", v, "m")?,
+        };
+        for (key, f, d, v) in [("mesh.fine_x", fine_x, x, &self.fine_x), ("mesh.fine_y", fine_y, y, &self.fine_y)] {
+            if f[0] < d[0] || f[1] > d[1] {
+                let span = v.as_ref().map(|s| s.span()).unwrap_or(0..0);
+                return c.err(key, span, format!("[{}, {}] is not inside the domain [{}, {}]", show(f[0]), show(f[1]), show(d[0]), show(d[1])));
+            }
+        }
+        let fine = (fine_x[1] - fine_x[0]).min(fine_y[1] - fine_y[0]);
+        let h_min = c.number("mesh.h_min", &self.h_min, |h| h > 0.0 && h <= fine, &format!("in (0, {fine}] m (at most the fine box's smaller side)"))?;
+        // Count the fine box's elements before building any axis: a tiny
+        // h_min in a long box would otherwise allocate the axis first.
+        let fine_cells = ((fine_x[1] - fine_x[0]) / h_min).ceil() * ((fine_y[1] - fine_y[0]) / h_min).ceil();
+        if fine_cells.is_nan() || fine_cells > 20e6 {
+            return c.err("mesh.h_min", self.h_min.span(), format!("value {h_min} gives {fine_cells:.3e} elements in the fine box alone: at most 20000000 are allowed"));
+        }
+        let growth = match &self.growth {
+            None => 1.0,
+            Some(v) => c.number("mesh.growth", v, |r| (1.0..=2.0).contains(&r), "in [1, 2]")?,
+        };
+        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth };
+        let cells = crate::mesh::cell_count(&spec);
+        if cells > 20_000_000 {
+            return c.err("mesh.h_min", self.h_min.span(), format!("gives {cells} elements: at most 20000000 are allowed"));
+        }
+        Ok(spec)
+    }
+}
+
+impl raw::Boundary {
+    /// The four sides; at most one plate, and no rigid-body motion left free.
+    fn validate(&self, c: &Checker, poro: bool) -> Result<Boundaries, SceneError> {
+        let boundary = Boundaries {
+            left: self.left.validate(c, "boundary.left", poro)?,
+            right: self.right.validate(c, "boundary.right", poro)?,
+            bottom: self.bottom.validate(c, "boundary.bottom", poro)?,
+            top: self.top.validate(c, "boundary.top", poro)?,
+        };
+        let plates = [&self.left, &self.right, &self.bottom, &self.top].iter().filter(|s| s.solid.get_ref() == "plate").count();
+        if plates > 1 {
+            return c.err("boundary", self.top.solid.span(), format!("{plates} sides are plates: at most one side may be a rigid plate"));
+        }
+        let constrained = Side::ALL.iter().any(|&s| matches!(boundary.side(s).solid, SolidBc::Fixed));
+        let holds = |sides: [Side; 2]| sides.iter().any(|&s| matches!(boundary.side(s).solid, SolidBc::Roller | SolidBc::Fixed));
+        let rollers = holds([Side::Left, Side::Right]) && holds([Side::Bottom, Side::Top]);
+        if !constrained && !rollers {
+            return c.err(
+                "boundary",
+                self.bottom.solid.span(),
+                "the solid can move as a rigid body: fix one side, or put rollers on one vertical and one horizontal side".into(),
+            );
+        }
+        Ok(boundary)
+    }
+}
+
+impl raw::Side {
+    fn validate(&self, c: &Checker, key: &str, poro: bool) -> Result<SideBc, SceneError> {
+        let kind = c.choice(&format!("{key}.solid"), &self.solid, &["fixed", "roller", "free", "traction", "plate"])?;
+        let only = |k: &str, v: &Option<Spanned<Vec<Pair>>>, for_kind: &str| c.only_for(&format!("{key}.{k}"), v, kind == for_kind, &format!("solid = \"{for_kind}\""));
+        only("traction_x", &self.traction_x, "traction")?;
+        only("traction_y", &self.traction_y, "traction")?;
+        only("plate_force", &self.plate_force, "plate")?;
+        let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(&format!("{key}.{k}"), v).map(|points| Program { points });
+        let solid = match kind {
+            "fixed" => SolidBc::Fixed,
+            "roller" => SolidBc::Roller,
+            "free" => SolidBc::Free,
+            "traction" => {
+                if self.traction_x.is_none() && self.traction_y.is_none() {
+                    return c.err(&format!("{key}.solid"), self.solid.span(), "solid = \"traction\" needs traction_x and/or traction_y = [[time, Pa], ...]".into());
+                }
+                let prog = |k: &str, v: &Option<Spanned<Vec<Pair>>>| match v {
+                    None => Ok(Program::constant(0.0)),
+                    Some(v) => program(k, v),
+                };
+                SolidBc::Traction { x: prog("traction_x", &self.traction_x)?, y: prog("traction_y", &self.traction_y)? }
+            }
+            _ => match &self.plate_force {
+                None => return c.err(&format!("{key}.solid"), self.solid.span(), "solid = \"plate\" needs plate_force = [[time, N/m], ...]".into()),
+                Some(v) => SolidBc::Plate { force: program("plate_force", v)? },
+            },
+        };
+        let fluid = match (&self.fluid, poro) {
+            (None, false) => None,
+            (Some(v), false) => return c.err(&format!("{key}.fluid"), v.span(), "is only for model = \"poroelastic\" (an elastic substrate has no pore pressure)".into()),
+            (None, true) => {
+                return c.err(&format!("{key}.fluid"), self.solid.span(), "is required for a poroelastic material: \"drained\" (p = 0) or \"impermeable\"".into())
+            }
+            (Some(v), true) => Some(match c.choice(&format!("{key}.fluid"), v, &["drained", "impermeable"])? {
+                "drained" => FluidBc::Drained,
+                _ => FluidBc::Impermeable,
+            }),
+        };
+        Ok(SideBc { solid, fluid })
+    }
+}
+
+impl raw::Time {
+    /// The stages, each ending after the previous one.
+    fn validate(&self, c: &Checker) -> Result<Vec<Stage>, SceneError> {
+        if self.stage.is_empty() {
+            return Err(SceneError { key: "time.stage".into(), message: "at least one [[time.stage]] is required".into(), line: None });
+        }
+        let mut stages = Vec::new();
+        let mut t_prev = 0.0;
+        for (i, s) in self.stage.iter().enumerate() {
+            let stage = s.validate(c, &|k| format!("time.stage[{i}].{k}"), t_prev)?;
+            t_prev = stage.until;
+            stages.push(stage);
+        }
+        Ok(stages)
+    }
+}
+
+impl raw::Stage {
+    /// One stage starting at `t_prev`; `key` names its keys.
+    fn validate(&self, c: &Checker, key: &dyn Fn(&str) -> String, t_prev: f64) -> Result<Stage, SceneError> {
+        let until = c.number(&key("until"), &self.until, |x| x > t_prev, &format!("> {t_prev} s (the end of the previous stage)"))?;
+        let spacing = match &self.spacing {
+            None => Spacing::Uniform,
+            Some(v) => match c.choice(&key("spacing"), v, &["uniform", "geometric", "adaptive"])? {
+                "uniform" => Spacing::Uniform,
+                "geometric" => Spacing::Geometric,
+                _ => Spacing::Adaptive,
+            },
+        };
+        let adaptive = spacing == Spacing::Adaptive;
+        // for an adaptive stage, `steps` is the most it may take
+        let steps = match &self.steps {
+            Some(v) => c.integer(&key("steps"), v, |n| (1..=10_000_000).contains(&n), "in 1..=10000000")?,
+            None if adaptive => 100_000,
+            None => return c.err(&key("steps"), self.until.span(), "is required for a uniform or geometric stage".into()),
+        };
+        let tolerance = match &self.tolerance {
+            None if adaptive => Some(1e-3),
+            None => None,
+            Some(v) if !adaptive => return c.err(&key("tolerance"), v.span(), "is only for spacing = \"adaptive\"".into()),
+            Some(v) => Some(c.number(&key("tolerance"), v, |x| x > 0.0 && x < 1.0, "in (0, 1) (relative local error per step)")?),
+        };
+        if adaptive && self.first_step.is_none() {
+            return c.err(&key("first_step"), self.until.span(), "is required for spacing = \"adaptive\" (the first step, s)".into());
+        }
+        let span = until - t_prev;
+        let first_step = match &self.first_step {
+            None => None,
+            Some(v) => {
+                if spacing == Spacing::Uniform {
+                    return c.err(&key("first_step"), v.span(), "is only for spacing = \"geometric\" or \"adaptive\"".into());
+                }
+                Some(c.number(&key("first_step"), v, |x| x > 0.0 && x <= span, &format!("in (0, {span}] s (the stage's length)"))?)
+            }
+        };
+        Ok(Stage { until, steps: steps as usize, spacing, first_step, tolerance })
+    }
+}
+
+impl raw::Output {
+    fn validate(&self, c: &Checker, mesh: &MeshSpec) -> Result<OutputSpec, SceneError> {
+        let mut output = OutputSpec { every: 1, probes: Vec::new() };
+        if let Some(e) = &self.every {
+            output.every = c.integer("output.every", e, |v| v >= 0, ">= 0 (0 writes only the last step)")? as usize;
+        }
+        let inside = |a: [f64; 2]| format!("in [{}, {}] (inside the mesh)", a[0], a[1]);
+        for (i, p) in self.probes.iter().flatten().enumerate() {
+            let name = p.name.get_ref().clone();
+            if name.is_empty() || !name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_') {
+                return c.err(&format!("output.probes[{i}].name"), p.name.span(), format!("\"{name}\" is not allowed: use letters, digits and '_'"));
+            }
+            let x = c.number(&format!("output.probes[{i}].x"), &p.x, |x| x >= mesh.x[0] && x <= mesh.x[1], &inside(mesh.x))?;
+            let y = c.number(&format!("output.probes[{i}].y"), &p.y, |y| y >= mesh.y[0] && y <= mesh.y[1], &inside(mesh.y))?;
+            output.probes.push(Probe { name, x, y });
+        }
+        Ok(output)
+    }
+}
+
+fn solver_options(c: &Checker, solver: Option<&raw::Solver>) -> Result<Vec<(String, String)>, SceneError> {
+    match solver.and_then(|s| s.options.as_ref()) {
+        None => Ok(Vec::new()),
+        Some(opts) => super::parse_options(opts.get_ref()).map_err(|m| c.error("solver.options", opts.span(), m)),
+    }
+}
+
+fn verification(c: &Checker, v: Option<&raw::Verification>, material: &Material) -> Result<Option<ReferenceKind>, SceneError> {
+    let Some(v) = v else { return Ok(None) };
+    let kind = match c.choice("verification.reference", &v.reference, &["terzaghi", "mandel"])? {
+        "terzaghi" => ReferenceKind::Terzaghi,
+        _ => ReferenceKind::Mandel,
+    };
+    if !material.has_pressure() {
+        return c.err("verification.reference", v.reference.span(), "needs model = \"poroelastic\"".into());
+    }
+    Ok(Some(kind))
+}
+
+impl raw::Indenter {
+    /// The indenter; `b` is the boundary's raw layer (for the top side's line).
+    fn validate(&self, c: &Checker, material: &Material, mesh: &MeshSpec, boundary: &Boundaries, b: &raw::Boundary) -> Result<IndenterSpec, SceneError> {
+        let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(k, v).map(|points| Program { points });
+        let radius = c.number("indenter.radius", &self.radius, |r| r > 0.0, "> 0 (m)")?;
+        let depth = program("indenter.depth", &self.depth)?;
+        let shear = match &self.shear {
+            None => Program::constant(0.0),
+            Some(v) => program("indenter.shear", v)?,
+        };
+        let direction = match &self.direction {
+            None => -1.0,
+            Some(v) => {
+                if c.choice("indenter.direction", v, &["left", "right"])? == "left" {
+                    -1.0
+                } else {
+                    1.0
+                }
+            }
+        };
+        let x0 = match &self.x0 {
+            None => 0.0,
+            Some(v) => c.number("indenter.x0", v, |x| x >= mesh.x[0] && x <= mesh.x[1], &format!("in [{}, {}] (inside the mesh)", mesh.x[0], mesh.x[1]))?,
+        };
+        let max_depth = depth.points.iter().map(|p| p.1).fold(0.0, f64::max);
+        if max_depth >= radius {
+            return c.err("indenter.depth", self.depth.span(), format!("reaches {max_depth} m: must stay below the radius {radius} m"));
+        }
+        let (smin, smax) = shear.points.iter().fold((0.0f64, 0.0f64), |(a, b), p| (a.min(direction * p.1), b.max(direction * p.1)));
+        let reach = contact_reach(radius, max_depth, mesh.h_min);
+        let window = match &self.window {
+            None => [x0 + smin - reach, x0 + smax + reach],
+            Some(v) => c.interval("indenter.window", v, "m")?,
+        };
+        if window[0] < mesh.x[0] || window[1] > mesh.x[1] {
+            let span = self.window.as_ref().map(|w| w.span()).unwrap_or(self.radius.span());
+            return c.err("indenter.window", span, format!("[{}, {}] is not inside the mesh [{}, {}]: widen mesh.x or narrow the window", show(window[0]), show(window[1]), mesh.x[0], mesh.x[1]));
+        }
+        if boundary.top.solid != SolidBc::Free {
+            return c.err("boundary.top.solid", b.top.solid.span(), "must be \"free\" under an indenter (the contact forces act there)".into());
+        }
+        let e_star = 2.0 * material.shear_modulus() / (1.0 - material.poisson_ratio());
+        let complementarity = match &self.complementarity {
+            None => e_star,
+            Some(v) => c.number("indenter.complementarity", v, |x| x > 0.0, "> 0 (Pa; default 2G/(1-nu))")?,
+        };
+        let friction = match &self.friction {
+            None => 0.0,
+            Some(v) => c.number("indenter.friction", v, |m| m >= 0.0, ">= 0 (the Coulomb coefficient; 0 is frictionless)")?,
+        };
+        // measured (VERIFICATION.md): c_t = E*/10 settles stick/slip
+        // without cuts where c_t = E* cycles
+        let complementarity_tangential = match &self.complementarity_tangential {
+            None => 0.1 * e_star,
+            Some(v) => c.number("indenter.complementarity_tangential", v, |x| x > 0.0, "> 0 (Pa; default 0.2G/(1-nu))")?,
+        };
+        let steady_distance = match &self.steady_distance {
+            None => None,
+            Some(v) => Some(c.number("indenter.steady_distance", v, |d| d > 0.0, "> 0 (m of sliding)")?),
+        };
+        let steady_tolerance = match &self.steady_tolerance {
+            None => 0.02,
+            Some(v) => c.number("indenter.steady_tolerance", v, |x| x > 0.0 && x < 1.0, "in (0, 1)")?,
+        };
+        let stop_at_steady = self.stop_at_steady.unwrap_or(false);
+        if stop_at_steady && steady_distance.is_none() {
+            return c.err("indenter.stop_at_steady", self.radius.span(), "needs indenter.steady_distance".into());
+        }
+        Ok(IndenterSpec {
+            radius,
+            depth,
+            shear,
+            direction,
+            x0,
+            window,
+            complementarity,
+            friction,
+            complementarity_tangential,
+            steady_distance,
+            steady_tolerance,
+            stop_at_steady,
+        })
+    }
+}
