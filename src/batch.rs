@@ -196,6 +196,17 @@ pub fn half_time(points: &[(f64, f64)], t0: f64) -> f64 {
     f64::NAN
 }
 
+/// The item whose time (`time(item)`) is nearest to `t`; the first of
+/// equally near ones.
+pub fn nearest<T>(items: impl IntoIterator<Item = T>, t: f64, time: impl Fn(&T) -> f64) -> Option<T> {
+    items.into_iter().min_by(|a, b| (time(a) - t).abs().total_cmp(&(time(b) - t).abs()))
+}
+
+/// The mean of column `k` over `rows` (NaN for no rows).
+pub fn mean(rows: &[&Vec<f64>], k: usize) -> f64 {
+    rows.iter().map(|r| r[k]).sum::<f64>() / rows.len() as f64
+}
+
 /// A CSV table with a header (history.csv, a contact profile).
 pub struct Table {
     pub header: Vec<String>,
@@ -212,6 +223,11 @@ impl Table {
     }
     pub fn col(&self, name: &str) -> Option<usize> {
         self.header.iter().position(|h| h == name)
+    }
+    /// The steady tail of a sliding run: the rows whose sliding distance
+    /// (column `u_s`) is within `tail` of `end`.
+    pub fn tail(&self, u_s: usize, end: f64, tail: f64) -> Vec<&Vec<f64>> {
+        self.rows.iter().filter(|r| r[u_s] > end - tail - 1e-12).collect()
     }
     /// (x, y) pairs of two columns (empty if either is missing).
     pub fn series(&self, x: &str, y: &str) -> Vec<(f64, f64)> {

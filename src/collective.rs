@@ -30,7 +30,7 @@ use mpi::collective::SystemOperation;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 
-pub type Error = Box<dyn std::error::Error>;
+pub use crate::Error;
 
 /// How long a rank that failed waits for the others to reach an agreement
 /// point before it aborts the job. Long enough for the others to finish the

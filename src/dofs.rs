@@ -123,7 +123,7 @@ impl DofMap {
             let (i, j) = mesh.node_ij(n);
             scene.indenter.as_ref().is_some_and(|ind| j == nj - 1 && mesh.xn[i] >= ind.window[0] && mesh.xn[i] <= ind.window[1])
         };
-        let frictional = scene.indenter.as_ref().is_some_and(|ind| ind.friction > 0.0);
+        let frictional = scene.indenter.as_ref().is_some_and(|ind| ind.is_frictional());
         let mut contact_dof = vec![NONE; n_nodes];
         let mut contact_dof_t = vec![NONE; n_nodes];
         let mut n_contact = 0;

@@ -12,12 +12,11 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::batch::{check_labels, half_time, last_profile, run_all, slug, Job, Table, Variant};
+use crate::batch::{check_labels, half_time, last_profile, mean, nearest, run_all, slug, Job, Table, Variant};
 use crate::output::svg::{Plot, Series};
 use crate::output::atomic::write_atomically;
 use crate::scene::{Scene, SceneError};
-
-type Error = Box<dyn std::error::Error>;
+use crate::Error;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -88,12 +87,11 @@ fn measure_run(out: &Path, outputs: &[String], m: Measure, hold_start: f64) -> O
         Measure::Last => vec![h.rows.last()?],
         Measure::Steady(tail) => {
             let cu = h.col("u_s")?;
-            let end = h.rows.last()?[cu];
-            h.rows.iter().filter(|r| r[cu] > end - tail - 1e-12).collect()
+            h.tail(cu, h.rows.last()?[cu], tail)
         }
         Measure::At(t) => {
             let ct = h.col("time")?;
-            vec![h.rows.iter().min_by(|a, b| (a[ct] - t).abs().total_cmp(&(b[ct] - t).abs()))?]
+            vec![nearest(&h.rows, t, |r| r[ct])?]
         }
     };
     let mut v = Vec::new();
@@ -106,7 +104,7 @@ fn measure_run(out: &Path, outputs: &[String], m: Measure, hold_start: f64) -> O
             half_time(&h.series("time", col), hold_start)
         } else {
             let c = h.col(o)?;
-            rows.iter().map(|r| r[c]).sum::<f64>() / rows.len() as f64
+            mean(&rows, c)
         });
     }
     Some(v)

@@ -23,10 +23,11 @@ use std::time::Instant;
 use serde::Deserialize;
 
 use crate::analytic::Hertz;
-use crate::batch::{check_labels, half_time, last_profile, run_all, slug, Done, Job, Table, Variant};
+use crate::batch::{check_labels, half_time, last_profile, mean, nearest, run_all, slug, Done, Job, Table, Variant};
 use crate::output::svg::{Plot, Series, VLine};
 use crate::output::atomic::write_atomically;
-use crate::scene::{Scene, SceneError};
+use crate::scene::{contact_reach, interpolate, Scene, SceneError};
+use crate::Error;
 
 /// The indentation rate of all the paper's loading programs (Sec. 2.2).
 const INDENT_RATE: f64 = 0.01;
@@ -177,8 +178,6 @@ impl Case {
     }
 }
 
-type Error = Box<dyn std::error::Error>;
-
 fn invalid(path: &Path, key: &str, message: impl std::fmt::Display) -> Error {
     format!("invalid sweep file {}: `{key}` {message}", path.display()).into()
 }
@@ -293,7 +292,7 @@ fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene)
     let mesh = t.get_mut("mesh").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [mesh]")?;
     let h = mesh.get("h_min").and_then(|v| v.as_float()).unwrap_or(1e-3);
     // the fine band follows the whole path, with room for the contact
-    let reach = 1.5 * (2.0 * radius * c.depth).sqrt() + 2.0 * h;
+    let reach = contact_reach(radius, c.depth, h);
     let band = if left { [x0 - s.distance - reach, x0 + reach] } else { [x0 - reach, x0 + s.distance + reach] };
     mesh.insert("fine_x".into(), value(band));
     let stage = |until: f64, steps: usize| {
@@ -330,21 +329,9 @@ fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene)
     Ok((text, scene))
 }
 
-
-/// `points` at time `t`, interpolated linearly between the samples around it.
-fn interpolate(points: &[(f64, f64)], t: f64) -> f64 {
-    for w in points.windows(2) {
-        let ((ta, fa), (tb, fb)) = (w[0], w[1]);
-        if t >= ta && t <= tb && tb > ta {
-            return fa + (fb - fa) * (t - ta) / (tb - ta);
-        }
-    }
-    f64::NAN
-}
-
 /// The value of `points` at time `t` (the sample nearest in time).
 fn at(points: &[(f64, f64)], t: f64) -> f64 {
-    points.iter().min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs())).map_or(f64::NAN, |p| p.1)
+    nearest(points, t, |p| p.0).map_or(f64::NAN, |p| p.1)
 }
 
 fn outcome(c: &Case, s: &Sweep) -> Outcome {
@@ -355,9 +342,10 @@ fn outcome(c: &Case, s: &Sweep) -> Outcome {
     };
     match s.program {
         Program::Steady { tail } => {
-            let rows: Vec<&Vec<f64>> = h.rows.iter().filter(|r| r[cu] > s.distance - tail - 1e-12).collect();
+            // the case's sliding program ends at `distance`
+            let rows = h.tail(cu, s.distance, tail);
             if !rows.is_empty() {
-                let m = |k: usize| rows.iter().map(|r| r[k]).sum::<f64>() / rows.len() as f64;
+                let m = |k: usize| mean(&rows, k);
                 (o.f_s, o.f_n, o.a_left, o.a_right) = (m(cs), m(cn), m(cl), m(cr));
             }
         }
@@ -377,8 +365,8 @@ fn outcome(c: &Case, s: &Sweep) -> Outcome {
                 // F_n relaxes from the end of the indentation; its hold is
                 // the time without normal loading, shear stage included
                 o.fn_t_half = half_time(&fnn, ti);
-                o.fs_ratio_at = interpolate(&fs, th + ratio_at) / o.fs_hold;
-                o.fn_ratio_at = interpolate(&fnn, ti + ratio_at) / o.fn_hold;
+                o.fs_ratio_at = interpolate(&fs, th + ratio_at).unwrap_or(f64::NAN) / o.fs_hold;
+                o.fn_ratio_at = interpolate(&fnn, ti + ratio_at).unwrap_or(f64::NAN) / o.fn_hold;
             }
         }
     }
