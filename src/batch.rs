@@ -10,6 +10,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Instant;
 
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::config::{Checker, ConfigError};
 use crate::output::atomic::write_atomically;
 
 /// Merge `set` into `t`: tables merge key by key, anything else replaces;
@@ -48,19 +52,38 @@ pub fn remove(t: &mut toml::Table, key: &str) -> Result<(), String> {
 }
 
 /// A named change of the base scene: keys merged in, keys removed.
-#[derive(serde::Deserialize, Clone, Debug)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug)]
 pub struct Variant {
     pub label: String,
     /// Keys merged into the scene; a dotted key ("mesh.x") or nested tables.
-    #[serde(default)]
     pub set: toml::Table,
     /// Dotted keys removed from the scene.
-    #[serde(default)]
     pub unset: Vec<String>,
     /// PETSc options for this case's run (e.g. a different linear solver).
+    pub options: Vec<String>,
+}
+
+/// A variant as a sweep's `[[variant]]` or a study's `[[setting]]` gives
+/// it; the label keeps its place in the file for the error messages.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VariantFile {
+    pub label: Spanned<String>,
+    #[serde(default)]
+    pub set: toml::Table,
+    #[serde(default)]
+    pub unset: Vec<String>,
     #[serde(default)]
     pub options: Vec<String>,
+    /// Study settings only: the refinement parameter of the ladder
+    /// (element size or time step), for the Richardson extrapolation.
+    pub h: Option<Spanned<f64>>,
+}
+
+impl VariantFile {
+    pub fn variant(&self) -> Variant {
+        Variant { label: self.label.get_ref().clone(), set: self.set.clone(), unset: self.unset.clone(), options: self.options.clone() }
+    }
 }
 
 impl Variant {
@@ -73,14 +96,23 @@ impl Variant {
     }
 }
 
-/// Labels must tell the variants apart (they name folders and legends).
-pub fn check_labels(variants: &[Variant]) -> Result<(), String> {
-    let mut labels: Vec<&str> = variants.iter().map(|v| v.label.as_str()).collect();
-    labels.sort();
-    if labels.windows(2).any(|w| w[0] == w[1]) || labels.iter().any(|l| l.trim().is_empty()) {
-        return Err(format!("labels must be distinct and non-empty: {labels:?}"));
+/// The variants of `files` (the tables `table[i]` of the file); labels must
+/// tell them apart (they name folders and legends).
+pub fn variants(c: &Checker, table: &str, files: &[VariantFile]) -> Result<Vec<Variant>, ConfigError> {
+    let labels: Vec<&str> = files.iter().map(|v| v.label.get_ref().as_str()).collect();
+    for (i, v) in files.iter().enumerate() {
+        if labels[i].trim().is_empty() || labels[..i].contains(&labels[i]) {
+            return c.err(&format!("{table}[{i}].label"), v.label.span(), format!("labels must be distinct and non-empty: {labels:?}"));
+        }
     }
-    Ok(())
+    Ok(files.iter().map(VariantFile::variant).collect())
+}
+
+/// The base scene of a sweep or study file at `path`, as a table to edit.
+pub fn read_base(c: &Checker, path: &Path, base: &Spanned<String>) -> Result<toml::Table, ConfigError> {
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(base.get_ref());
+    let text = std::fs::read_to_string(&base_path).map_err(|e| c.error("base", base.span(), format!("cannot read {}: {e}", base_path.display())))?;
+    crate::config::parse(&text).map_err(|e| c.error("base", base.span(), format!("{}: {e}", base_path.display())))
 }
 
 /// A folder name for a label.

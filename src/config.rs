@@ -49,9 +49,23 @@ pub struct Refused {
 }
 
 impl Refused {
-    /// `error` of the file `what`, boxed as the batch tools return it.
-    pub fn boxed(what: impl Into<String>, error: ConfigError) -> crate::Error {
-        Box::new(Refused { what: what.into(), error })
+    pub fn new(what: impl Into<String>, error: ConfigError) -> Refused {
+        Refused { what: what.into(), error }
+    }
+}
+
+/// Read the file at `path` into the raw type `T`; returns its text too (for
+/// the lines of later errors) and what to call it in them (`kind` and the
+/// path, e.g. "sweep file configs/sweep_fig3.toml").
+pub fn read_file<T: serde::de::DeserializeOwned>(path: &std::path::Path, kind: &str) -> Result<(String, T, String), Refused> {
+    let what = format!("{kind} {}", path.display());
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => return Err(Refused::new(what, ConfigError { key: String::new(), message: format!("cannot read it: {e}"), line: None })),
+    };
+    match parse(&text) {
+        Ok(raw) => Ok((text, raw, what)),
+        Err(e) => Err(Refused::new(what, e)),
     }
 }
 

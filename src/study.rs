@@ -11,48 +11,58 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
+use toml::Spanned;
 
-use crate::batch::{check_labels, half_time, last_profile, mean, nearest, run_all, slug, Job, Table, Variant};
+use crate::batch::{half_time, last_profile, mean, nearest, read_base, run_all, slug, variants, Job, Table, Variant, VariantFile};
+use crate::config::{self, Checker, ConfigError, Refused};
 use crate::output::svg::{Plot, Series};
 use crate::output::atomic::write_atomically;
 use crate::scene::{Scene, SceneError};
 use crate::Error;
 
+/// The file's layer: field names are the keys, values keep their place in
+/// the file for the error messages.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StudyFile {
     /// The scene every setting starts from (relative to the study file).
-    base: String,
+    base: Spanned<String>,
     /// How the outputs are taken from a run: "last" (the last step),
     /// "steady" (mean over the last `tail` m of sliding) or "at" (the step
     /// nearest to time `at`).
-    measure: String,
-    tail: Option<f64>,
-    at: Option<f64>,
+    measure: Spanned<String>,
+    tail: Option<Spanned<f64>>,
+    at: Option<Spanned<f64>>,
     /// The key outputs: history columns, "p_max" (the peak contact pressure
     /// of the last profile), or "t_half:COLUMN" (when COLUMN has done half
     /// of its change since time `hold_start`).
-    outputs: Vec<String>,
-    hold_start: Option<f64>,
+    outputs: Spanned<Vec<String>>,
+    hold_start: Option<Spanned<f64>>,
     /// "richardson" (from the three settings with the smallest `h`) or the
     /// label of the setting taken as exact.
-    reference: String,
+    reference: Spanned<String>,
     /// Default tolerance on the relative error (the command line's `--tol`
     /// overrides it).
-    tol: Option<f64>,
+    tol: Option<Spanned<f64>>,
     /// Runs side by side (default 1: timings are cleanest alone).
-    jobs: Option<usize>,
-    setting: Vec<Setting>,
+    jobs: Option<Spanned<i64>>,
+    /// The settings: variants of the base scene, each with an optional
+    /// refinement parameter `h` (element size or time step) for the
+    /// Richardson extrapolation.
+    setting: Vec<VariantFile>,
 }
 
-#[derive(Deserialize, Clone)]
-#[serde(deny_unknown_fields)]
-struct Setting {
-    #[serde(flatten)]
-    variant: Variant,
-    /// The refinement parameter of the ladder (element size or time step),
-    /// for the Richardson extrapolation.
-    h: Option<f64>,
+/// A validated study.
+struct Study {
+    measure: Measure,
+    outputs: Vec<String>,
+    hold_start: f64,
+    reference: String,
+    tol: f64,
+    jobs: usize,
+    variants: Vec<Variant>,
+    /// The refinement parameter of each setting.
+    h: Vec<Option<f64>>,
 }
 
 #[derive(Clone, Copy)]
@@ -76,10 +86,49 @@ struct Row {
     status: String,
 }
 
-fn invalid(path: &Path, key: &str, m: impl std::fmt::Display) -> Error {
-    format!("invalid study file {}: `{key}` {m}", path.display()).into()
+fn validate(c: &Checker, f: &StudyFile, tol_cli: Option<f64>) -> Result<Study, ConfigError> {
+    let measure = match c.choice("measure", &f.measure, &["last", "steady", "at"])? {
+        "last" => Measure::Last,
+        "steady" => match &f.tail {
+            None => return c.err("tail", f.measure.span(), "is required for measure = \"steady\" (m of sliding averaged)".into()),
+            Some(t) => Measure::Steady(c.number("tail", t, |t| t > 0.0, "> 0 (m)")?),
+        },
+        _ => match &f.at {
+            None => return c.err("at", f.measure.span(), "is required for measure = \"at\" (s)".into()),
+            Some(t) => Measure::At(c.number("at", t, |_| true, "a finite time (s)")?),
+        },
+    };
+    let outputs = f.outputs.get_ref().clone();
+    if outputs.is_empty() {
+        return c.err("outputs", f.outputs.span(), "must name at least one output".into());
+    }
+    let hold_start = match &f.hold_start {
+        Some(t) => c.number("hold_start", t, |_| true, "a finite time (s)")?,
+        None if outputs.iter().any(|o| o.starts_with("t_half:")) => return c.err("hold_start", f.outputs.span(), "is required for a t_half output (s)".into()),
+        None => 0.0,
+    };
+    let tol = match &f.tol {
+        Some(t) => c.number("tol", t, |t| t > 0.0, "> 0 (a relative error)")?,
+        None => 0.01,
+    };
+    let jobs = match &f.jobs {
+        None => 1,
+        Some(j) => c.integer("jobs", j, |n| n >= 1, ">= 1")? as usize,
+    };
+    if f.setting.len() < 2 {
+        return c.err("setting", f.outputs.span(), "must list at least two [[setting]] tables".into());
+    }
+    let variants = variants(c, "setting", &f.setting)?;
+    let h: Vec<Option<f64>> = f.setting.iter().map(|s| s.h.as_ref().map(|h| *h.get_ref())).collect();
+    let reference = f.reference.get_ref().clone();
+    if reference == "richardson" && h.iter().flatten().count() < 3 {
+        return c.err("reference", f.reference.span(), "= \"richardson\" needs at least three settings with `h`".into());
+    }
+    if reference != "richardson" && !variants.iter().any(|v| v.label == reference) {
+        return c.err("reference", f.reference.span(), format!("value \"{reference}\" is not allowed: must be \"richardson\" or one of the setting labels"));
+    }
+    Ok(Study { measure, outputs, hold_start, reference, tol: tol_cli.unwrap_or(tol), jobs, variants, h })
 }
-
 
 fn measure_run(out: &Path, outputs: &[String], m: Measure, hold_start: f64) -> Option<Vec<f64>> {
     let h = Table::read(&out.join("history.csv"))?;
@@ -142,64 +191,39 @@ pub fn richardson(h: [f64; 3], f: [f64; 3]) -> Option<(f64, f64)> {
     Some((f[0] - c * h[0].powf(p), p))
 }
 
+/// The scene text of one setting: the base scene with the setting's
+/// changes, writing fields and the contact profile at the last step only.
+fn setting_scene(base: &toml::Table, v: &Variant) -> Result<String, String> {
+    let mut t = base.clone();
+    v.apply(&mut t)?;
+    let mut output = toml::Table::new();
+    output.insert("every".into(), toml::Value::Integer(0));
+    if let Some(p) = t.get("output").and_then(|o| o.get("probes")) {
+        output.insert("probes".into(), p.clone());
+    }
+    t.insert("output".into(), toml::Value::Table(output));
+    let scene = toml::to_string(&t).map_err(|e| e.to_string())?;
+    // the line of a generated scene means nothing to the user: key and message
+    Scene::from_str(&scene).map_err(|e| SceneError { line: None, ..e }.to_string())?;
+    Ok(scene)
+}
+
 /// Run a study file; returns the output folder.
 pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli: Option<f64>) -> Result<PathBuf, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read study file {}: {e}", path.display()))?;
-    let f: StudyFile = toml::from_str(&text).map_err(|e| format!("invalid study file {}: {}", path.display(), e.message()))?;
-    let measure = match f.measure.as_str() {
-        "last" => Measure::Last,
-        "steady" => Measure::Steady(f.tail.filter(|&t| t > 0.0).ok_or_else(|| invalid(path, "tail", "must be given and > 0 (m) for measure = \"steady\""))?),
-        "at" => Measure::At(f.at.filter(|t| t.is_finite()).ok_or_else(|| invalid(path, "at", "must be given (s) for measure = \"at\""))?),
-        other => return Err(invalid(path, "measure", format!("is \"{other}\": must be \"last\", \"steady\" or \"at\""))),
-    };
-    if f.outputs.is_empty() {
-        return Err(invalid(path, "outputs", "must name at least one output"));
-    }
-    let hold_start = f.hold_start.unwrap_or(0.0);
-    if f.outputs.iter().any(|o| o.starts_with("t_half:")) && f.hold_start.is_none() {
-        return Err(invalid(path, "hold_start", "must be given (s) for a t_half output"));
-    }
-    let tol = tol_cli.or(f.tol).unwrap_or(0.01);
-    // (NaN is refused too)
-    if tol.is_nan() || tol <= 0.0 {
-        return Err(invalid(path, "tol", format!("must be > 0, not {tol}")));
-    }
-    let variants: Vec<Variant> = f.setting.iter().map(|s| s.variant.clone()).collect();
-    if variants.len() < 2 {
-        return Err(invalid(path, "setting", "must list at least two settings"));
-    }
-    check_labels(&variants).map_err(|e| invalid(path, "setting.label", e))?;
-    let with_h: Vec<usize> = (0..f.setting.len()).filter(|&i| f.setting[i].h.is_some()).collect();
-    match f.reference.as_str() {
-        "richardson" if with_h.len() < 3 => return Err(invalid(path, "reference", "= \"richardson\" needs at least three settings with `h`")),
-        "richardson" => {}
-        label if !variants.iter().any(|v| v.label == label) => {
-            return Err(invalid(path, "reference", format!("is \"{label}\": must be \"richardson\" or one of the setting labels")))
-        }
-        _ => {}
-    }
-    let base_path = path.parent().unwrap_or(Path::new(".")).join(&f.base);
-    let base_text = std::fs::read_to_string(&base_path).map_err(|e| format!("`base`: cannot read {}: {e}", base_path.display()))?;
-    let base: toml::Table = toml::from_str(&base_text).map_err(|e| format!("`base` {}: {}", base_path.display(), e.message()))?;
+    let (text, file, what) = config::read_file::<StudyFile>(path, "study file")?;
+    let c = Checker { text: &text };
+    let f = validate(&c, &file, tol_cli).map_err(|e| Refused::new(&what, e))?;
+    let base = read_base(&c, path, &file.base).map_err(|e| Refused::new(&what, e))?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or("study".into())));
     // every setting is built and validated before the first one runs
     let mut jobs = Vec::new();
-    for v in &variants {
-        let mut t = base.clone();
-        v.apply(&mut t).map_err(|e| invalid(path, "setting", format!("\"{}\": {e}", v.label)))?;
-        // fields and the contact profile at the last step only
-        let mut output = toml::Table::new();
-        output.insert("every".into(), toml::Value::Integer(0));
-        if let Some(p) = t.get("output").and_then(|o| o.get("probes")) {
-            output.insert("probes".into(), p.clone());
-        }
-        t.insert("output".into(), toml::Value::Table(output));
-        let scene = toml::to_string(&t)?;
-        Scene::from_str(&scene).map_err(|e| invalid(path, "setting", format!("\"{}\": {}", v.label, SceneError { line: None, ..e })))?;
+    for (i, v) in f.variants.iter().enumerate() {
+        let refused = |e: String| Refused::new(&what, c.error(&format!("setting[{i}]"), file.setting[i].label.span(), format!("\"{}\": {e}", v.label)));
+        let scene = setting_scene(&base, v).map_err(refused)?;
         jobs.push(Job { dir: out.join(slug(&v.label)), scene, args: v.options.clone(), label: v.label.clone() });
     }
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let parallel = f.jobs.unwrap_or(1);
+    let parallel = f.jobs;
     eprintln!("porocontact study: {} settings, {parallel} at a time, in {}", jobs.len(), out.display());
     let mut rows: Vec<Row> = Vec::new();
     let n = jobs.len();
@@ -210,10 +234,10 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli
         let run: serde_json::Value = std::fs::read_to_string(job_out.join("run.json")).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default();
         let hist = Table::read(&job_out.join("history.csv"));
         let sum = |c: &str| hist.as_ref().and_then(|h| h.col(c).map(|k| h.rows.iter().map(|r| r[k]).sum::<f64>())).unwrap_or(f64::NAN);
-        let values = if d.completed { measure_run(&job_out, &f.outputs, measure, hold_start) } else { None };
+        let values = if d.completed { measure_run(&job_out, &f.outputs, f.measure, f.hold_start) } else { None };
         let row = Row {
             label: jobs[i].label.clone(),
-            h: f.setting[i].h,
+            h: f.h[i],
             values: values.unwrap_or_else(|| vec![f64::NAN; f.outputs.len()]),
             unknowns: run["unknowns"]["total"].as_f64().unwrap_or(f64::NAN),
             newton: sum("newton_iterations"),
@@ -233,9 +257,9 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli
         rows.push(row);
     })?;
     // back to the file's order
-    rows.sort_by_key(|r| variants.iter().position(|v| v.label == r.label));
-    let (reference, note) = reference_values(&f, &rows, &with_h);
-    let report = write_report(&out, &f.outputs, &rows, &reference, &note, tol)?;
+    rows.sort_by_key(|r| f.variants.iter().position(|v| v.label == r.label));
+    let (reference, note) = reference_values(&f, &rows);
+    let report = write_report(&out, &f.outputs, &rows, &reference, &note, f.tol)?;
     println!("{report}");
     let failed = rows.iter().filter(|r| r.status != "completed").count();
     if failed > 0 {
@@ -245,13 +269,13 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli
 }
 
 /// The reference value of each output, and how it was obtained.
-fn reference_values(f: &StudyFile, rows: &[Row], with_h: &[usize]) -> (Vec<f64>, Vec<String>) {
+fn reference_values(f: &Study, rows: &[Row]) -> (Vec<f64>, Vec<String>) {
     let k = f.outputs.len();
     if f.reference != "richardson" {
         let r = rows.iter().find(|r| r.label == f.reference).expect("validated");
         return (r.values.clone(), vec![format!("the setting \"{}\"", r.label); k]);
     }
-    let mut ladder: Vec<&Row> = with_h.iter().map(|&i| &rows[i]).collect();
+    let mut ladder: Vec<&Row> = rows.iter().zip(&f.h).filter(|(_, h)| h.is_some()).map(|(r, _)| r).collect();
     ladder.sort_by(|a, b| a.h.unwrap().total_cmp(&b.h.unwrap()));
     let three = &ladder[..3];
     let h = [three[0].h.unwrap(), three[1].h.unwrap(), three[2].h.unwrap()];
@@ -365,4 +389,20 @@ mod tests {
         assert!(richardson([1.0, 2.0, 4.0], [1.0, 2.0, 1.5]).is_none());
     }
 
+    #[test]
+    fn the_study_files_of_configs_are_accepted_with_every_setting() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+        let mut n = 0;
+        for p in std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("study_")) {
+            let (text, file, what) = config::read_file::<StudyFile>(&p, "study file").unwrap();
+            let c = Checker { text: &text };
+            let f = validate(&c, &file, None).unwrap_or_else(|e| panic!("{what}: {e}"));
+            let base = read_base(&c, &p, &file.base).unwrap_or_else(|e| panic!("{what}: {e}"));
+            for v in &f.variants {
+                setting_scene(&base, v).unwrap_or_else(|e| panic!("{what}: {}: {e}", v.label));
+            }
+            n += 1;
+        }
+        assert!(n >= 3, "{n} study files");
+    }
 }

@@ -21,9 +21,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::Deserialize;
+use toml::Spanned;
 
 use crate::analytic::Hertz;
-use crate::batch::{check_labels, half_time, last_profile, mean, nearest, run_all, slug, Done, Job, Table, Variant};
+use crate::batch::{half_time, last_profile, mean, nearest, read_base, run_all, slug, variants, Done, Job, Table, Variant, VariantFile};
+use crate::config::{self, show, Checker, ConfigError, Refused};
 use crate::output::svg::{Plot, Series, VLine};
 use crate::output::atomic::write_atomically;
 use crate::scene::{contact_reach, interpolate, Scene, SceneError};
@@ -32,44 +34,48 @@ use crate::Error;
 /// The indentation rate of all the paper's loading programs (Sec. 2.2).
 const INDENT_RATE: f64 = 0.01;
 
+/// The file's layer: field names are the keys, values keep their place in
+/// the file for the error messages.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SweepFile {
     /// The scene every case starts from (relative to the sweep file).
-    base: String,
+    base: Spanned<String>,
     /// "steady" (default) or "relaxation".
-    program: Option<String>,
+    program: Option<Spanned<String>>,
     /// Indentation depths u_n, m.
-    depths: Vec<f64>,
+    depths: Spanned<Vec<f64>>,
     /// Sliding velocities V_s, m/s.
-    velocities: Vec<f64>,
+    velocities: Spanned<Vec<f64>>,
     /// Coulomb coefficients (default: the base scene's).
-    frictions: Option<Vec<f64>>,
+    frictions: Option<Spanned<Vec<f64>>>,
     /// Sliding distance (steady) or the shear displacement held (relaxation), m.
-    distance: f64,
+    distance: N,
     /// Time steps of the sliding or shearing stage.
-    steps: usize,
+    steps: Spanned<i64>,
     /// The first sliding step, m (the stage is then geometric, to resolve
     /// the static-friction stage of Fig. 6b; default: uniform steps).
-    first_slide_step: Option<f64>,
+    first_slide_step: Option<N>,
     /// steady: the steady F_s is the mean over the last `tail` metres.
-    tail: Option<f64>,
+    tail: Option<N>,
     /// relaxation: duration of the hold, s.
-    hold: Option<f64>,
+    hold: Option<N>,
     /// relaxation: log-spaced steps of the hold (default 40).
-    hold_steps: Option<usize>,
+    hold_steps: Option<Spanned<i64>>,
     /// relaxation: the first hold step, s (default 1e-5).
-    first_hold_step: Option<f64>,
+    first_hold_step: Option<N>,
     /// relaxation: also report F/F(0) this long after the hold began, s
     /// (default 1e5, where the paper evaluated its plateau).
-    ratio_at: Option<f64>,
+    ratio_at: Option<N>,
     /// Figures to draw (default: the program's usual ones).
-    plots: Option<Vec<String>>,
+    plots: Option<Spanned<Vec<String>>>,
     /// Runs side by side (default 2: the cores of this machine).
-    jobs: Option<usize>,
+    jobs: Option<Spanned<i64>>,
     /// Variants of the base scene (default: the base scene alone).
-    variant: Option<Vec<Variant>>,
+    variant: Option<Vec<VariantFile>>,
 }
+
+type N = Spanned<f64>;
 
 #[derive(Clone, Copy, PartialEq)]
 enum Program {
@@ -178,95 +184,101 @@ impl Case {
     }
 }
 
-fn invalid(path: &Path, key: &str, message: impl std::fmt::Display) -> Error {
-    format!("invalid sweep file {}: `{key}` {message}", path.display()).into()
+fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
+    let depths = c.list("depths", &f.depths, |d| d > 0.0, "> 0 (m)")?;
+    let velocities = c.list("velocities", &f.velocities, |v| v > 0.0, "> 0 (m/s)")?;
+    let frictions = f.frictions.as_ref().map(|m| c.list("frictions", m, |m| m >= 0.0, ">= 0 (Coulomb coefficients)")).transpose()?;
+    let distance = c.number("distance", &f.distance, |d| d > 0.0, "> 0 (m)")?;
+    let steps = c.integer("steps", &f.steps, |n| n >= 1, ">= 1")? as usize;
+    let first_slide_step = match &f.first_slide_step {
+        None => None,
+        Some(h) => {
+            let most = distance / steps as f64;
+            Some(c.number("first_slide_step", h, |h| h > 0.0 && h < most, &format!("in (0, distance/steps = {}) (m)", show(most)))?)
+        }
+    };
+    let program = program(c, f, distance)?;
+    let plots = plots(c, f.plots.as_ref(), program)?;
+    let jobs = match &f.jobs {
+        None => 2,
+        Some(j) => c.integer("jobs", j, |n| n >= 1, ">= 1")? as usize,
+    };
+    let variants = match &f.variant {
+        None => vec![Variant { label: "base".into(), set: toml::Table::new(), unset: Vec::new(), options: Vec::new() }],
+        Some(v) => {
+            for (i, v) in v.iter().enumerate() {
+                c.only_for(&format!("variant[{i}].h"), &v.h, false, "the settings of a study file")?;
+            }
+            variants(c, "variant", v)?
+        }
+    };
+    Ok(Sweep { program, depths, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
 }
 
-fn validate(path: &Path, f: SweepFile) -> Result<Sweep, Error> {
-    let positive_list = |key: &str, v: &[f64], unit: &str| -> Result<(), Error> {
-        if v.is_empty() || v.iter().any(|&d| !(d > 0.0 && d.is_finite())) {
-            return Err(invalid(path, key, format!("must be a non-empty list of values > 0 ({unit}), not {v:?}")));
-        }
-        Ok(())
+/// The loading program and its keys (each refused under the other program).
+fn program(c: &Checker, f: &SweepFile, distance: f64) -> Result<Program, ConfigError> {
+    let name = match &f.program {
+        None => "steady",
+        Some(p) => c.choice("program", p, &["steady", "relaxation"])?,
     };
-    positive_list("depths", &f.depths, "m")?;
-    positive_list("velocities", &f.velocities, "m/s")?;
-    if let Some(mu) = &f.frictions {
-        if mu.is_empty() || mu.iter().any(|&m| !(m >= 0.0 && m.is_finite())) {
-            return Err(invalid(path, "frictions", format!("must be a non-empty list of values >= 0, not {mu:?}")));
-        }
+    // where a missing key of the program is reported
+    let here = f.program.as_ref().map_or(f.distance.span(), |p| p.span());
+    if name == "steady" {
+        let only = "program = \"relaxation\"";
+        c.only_for("hold", &f.hold, false, only)?;
+        c.only_for("hold_steps", &f.hold_steps, false, only)?;
+        c.only_for("first_hold_step", &f.first_hold_step, false, only)?;
+        c.only_for("ratio_at", &f.ratio_at, false, only)?;
+        let Some(tail) = &f.tail else {
+            return c.err("tail", here, "is required for program = \"steady\" (m of sliding averaged for the steady F_s)".into());
+        };
+        let tail = c.number("tail", tail, |t| t > 0.0 && t < distance, &format!("in (0, distance = {}) (m)", show(distance)))?;
+        return Ok(Program::Steady { tail });
     }
-    if !(f.distance > 0.0 && f.distance.is_finite()) {
-        return Err(invalid(path, "distance", format!("must be > 0 (m), not {}", f.distance)));
-    }
-    if f.steps == 0 {
-        return Err(invalid(path, "steps", "must be >= 1, not 0"));
-    }
-    if let Some(h) = f.first_slide_step {
-        if !(h > 0.0 && h * (f.steps as f64) < f.distance) {
-            return Err(invalid(path, "first_slide_step", format!("must be in (0, distance/steps = {}) (m), not {h}", f.distance / f.steps as f64)));
-        }
-    }
-    let only = |key: &str, given: bool, program: &str| -> Result<(), Error> {
-        if given {
-            return Err(invalid(path, key, format!("does not apply to program = \"{program}\"")));
-        }
-        Ok(())
+    c.only_for("tail", &f.tail, false, "program = \"steady\"")?;
+    let Some(hold) = &f.hold else {
+        return c.err("hold", here, "is required for program = \"relaxation\" (s)".into());
     };
-    let program = match f.program.as_deref().unwrap_or("steady") {
-        "steady" => {
-            only("hold", f.hold.is_some(), "steady")?;
-            only("hold_steps", f.hold_steps.is_some(), "steady")?;
-            only("first_hold_step", f.first_hold_step.is_some(), "steady")?;
-            only("ratio_at", f.ratio_at.is_some(), "steady")?;
-            let tail = f.tail.ok_or_else(|| invalid(path, "tail", "is required for program = \"steady\" (m of sliding averaged for the steady F_s)"))?;
-            if !(tail > 0.0 && tail < f.distance) {
-                return Err(invalid(path, "tail", format!("must be in (0, distance = {}) (m), not {tail}", f.distance)));
-            }
-            Program::Steady { tail }
-        }
-        "relaxation" => {
-            only("tail", f.tail.is_some(), "relaxation")?;
-            let hold = f.hold.ok_or_else(|| invalid(path, "hold", "is required for program = \"relaxation\" (s)"))?;
-            if !(hold > 0.0 && hold.is_finite()) {
-                return Err(invalid(path, "hold", format!("must be > 0 (s), not {hold}")));
-            }
-            let steps = f.hold_steps.unwrap_or(40);
-            if steps == 0 {
-                return Err(invalid(path, "hold_steps", "must be >= 1, not 0"));
-            }
-            let first_step = f.first_hold_step.unwrap_or(1e-5);
-            if !(first_step > 0.0 && first_step < hold) {
-                return Err(invalid(path, "first_hold_step", format!("must be in (0, hold = {hold}) (s), not {first_step}")));
-            }
-            let ratio_at = f.ratio_at.unwrap_or(1e5).min(hold);
-            if ratio_at.is_nan() || ratio_at <= 0.0 {
-                return Err(invalid(path, "ratio_at", format!("must be > 0 (s), not {ratio_at}")));
-            }
-            Program::Relaxation { hold, steps, first_step, ratio_at }
-        }
-        other => return Err(invalid(path, "program", format!("is \"{other}\": must be \"steady\" or \"relaxation\""))),
+    let hold = c.number("hold", hold, |h| h > 0.0, "> 0 (s)")?;
+    let steps = match &f.hold_steps {
+        None => 40,
+        Some(n) => c.integer("hold_steps", n, |n| n >= 1, ">= 1")? as usize,
     };
-    let plots = f.plots.unwrap_or_else(|| match program {
-        Program::Steady { .. } => vec!["Fs_vs_Vs".into(), "Fs_vs_us".into(), "profiles".into()],
-        Program::Relaxation { .. } => vec!["relaxation".into(), "plateau_vs_mu".into()],
-    });
-    for p in &plots {
+    let first_step = match &f.first_hold_step {
+        None => 1e-5,
+        Some(v) => c.number("first_hold_step", v, |x| x > 0.0 && x < hold, &format!("in (0, hold = {}) (s)", show(hold)))?,
+    };
+    if first_step >= hold {
+        // the default first step, on a hold shorter than it
+        return c.err("first_hold_step", f.hold.as_ref().map_or(here, |h| h.span()), format!("the default {} s is not allowed: must be in (0, hold = {}) (s)", show(first_step), show(hold)));
+    }
+    // past the hold: at its end
+    let ratio_at = match &f.ratio_at {
+        None => 1e5_f64.min(hold),
+        Some(v) if *v.get_ref() > 0.0 => v.get_ref().min(hold),
+        Some(v) => return c.err("ratio_at", v.span(), format!("value {} is not allowed: must be > 0 (s)", show(*v.get_ref()))),
+    };
+    Ok(Program::Relaxation { hold, steps, first_step, ratio_at })
+}
+
+/// The figures to draw: known ones, each for the program it needs.
+fn plots(c: &Checker, given: Option<&Spanned<Vec<String>>>, program: Program) -> Result<Vec<String>, ConfigError> {
+    let Some(given) = given else {
+        return Ok(match program {
+            Program::Steady { .. } => vec!["Fs_vs_Vs".into(), "Fs_vs_us".into(), "profiles".into()],
+            Program::Relaxation { .. } => vec!["relaxation".into(), "plateau_vs_mu".into()],
+        });
+    };
+    for p in given.get_ref() {
         if !PLOTS.contains(&p.as_str()) {
-            return Err(invalid(path, "plots", format!("has \"{p}\": allowed are {PLOTS:?}")));
+            return c.err("plots", given.span(), format!("value \"{p}\" is not allowed: must be one of {}", PLOTS.join(", ")));
         }
         let needs_relaxation = p == "relaxation" || p == "plateau_vs_mu";
         if needs_relaxation != matches!(program, Program::Relaxation { .. }) && p != "Fs_vs_us" && p != "profiles" {
-            return Err(invalid(path, "plots", format!("has \"{p}\", which needs program = \"{}\"", if needs_relaxation { "relaxation" } else { "steady" })));
+            return c.err("plots", given.span(), format!("\"{p}\" needs program = \"{}\"", if needs_relaxation { "relaxation" } else { "steady" }));
         }
     }
-    let jobs = f.jobs.unwrap_or(2);
-    if jobs == 0 {
-        return Err(invalid(path, "jobs", "must be >= 1, not 0"));
-    }
-    let variants = f.variant.unwrap_or_else(|| vec![Variant { label: "base".into(), set: toml::Table::new(), unset: Vec::new(), options: Vec::new() }]);
-    check_labels(&variants).map_err(|e| invalid(path, "variant.label", e))?;
-    Ok(Sweep { program, depths: f.depths, velocities: f.velocities, frictions: f.frictions, distance: f.distance, steps: f.steps, first_slide_step: f.first_slide_step, plots, jobs, variants })
+    Ok(given.get_ref().clone())
 }
 
 fn value<T: serde::Serialize>(v: T) -> toml::Value {
@@ -396,19 +408,9 @@ fn material_of(scene: &Scene) -> [f64; 3] {
     [m.shear_modulus(), m.poisson_ratio(), m.diffusivity()]
 }
 
-/// Run a sweep file; returns the output folder.
-/// `force`: overwrite the cases of an earlier sweep in the same folder;
-/// `resume`: keep the cases of an earlier sweep that completed with the
-/// same scene, and run only the others.
-pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Result<PathBuf, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read sweep file {}: {e}", path.display()))?;
-    let file: SweepFile = toml::from_str(&text).map_err(|e| format!("invalid sweep file {}: {}", path.display(), e.message()))?;
-    let base_name = file.base.clone();
-    let s = validate(path, file)?;
-    let base_path = path.parent().unwrap_or(Path::new(".")).join(&base_name);
-    let base_text = std::fs::read_to_string(&base_path).map_err(|e| format!("`base`: cannot read {}: {e}", base_path.display()))?;
-    let base: toml::Table = toml::from_str(&base_text).map_err(|e| format!("`base` {}: {}", base_path.display(), e.message()))?;
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join(path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or("sweep".into())));
+/// Every case of the grid, built and validated before the first one runs,
+/// with the text of its scene.
+fn build_cases(checker: &Checker, f: &SweepFile, s: &Sweep, base: &toml::Table, out: &Path) -> Result<(Vec<Case>, Vec<String>), ConfigError> {
     let base_friction = base.get("indenter").and_then(|i| i.get("friction")).and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64))).unwrap_or(0.0);
     let frictions = s.frictions.clone().unwrap_or_else(|| vec![base_friction]);
     // every case is built and validated before the first one runs
@@ -422,7 +424,11 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
                     let mu = if s.frictions.is_some() { format!("_mu{friction}") } else { String::new() };
                     let dir = out.join(format!("{prefix}un{:.3}mm_v{:.4e}{mu}", depth * 1e3, velocity));
                     let mut c = Case { variant: vi, depth, velocity, friction, dir, material: [0.0; 3], status: "pending".into(), outcome: Outcome::none(), wall: 0.0 };
-                    let (text, scene) = case_scene(&base, &s, &c).map_err(|e| format!("invalid sweep file {}: case \"{}\": {e}", path.display(), c.full_label(&s)))?;
+                    let (text, scene) = case_scene(base, s, &c).map_err(|e| match &f.variant {
+                        // the variant made the case's scene, or else the base scene did
+                        Some(v) => checker.error(&format!("variant[{vi}]"), v[vi].label.span(), format!("case \"{}\": {e}", c.full_label(s))),
+                        None => checker.error("base", f.base.span(), format!("case \"{}\": {e}", c.full_label(s))),
+                    })?;
                     c.material = material_of(&scene);
                     // the coefficient the case really has (a variant may set it)
                     c.friction = scene.indenter.as_ref().map_or(friction, |i| i.friction);
@@ -432,6 +438,20 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
             }
         }
     }
+    Ok((cases, scenes))
+}
+
+/// Run a sweep file; returns the output folder.
+/// `force`: overwrite the cases of an earlier sweep in the same folder;
+/// `resume`: keep the cases of an earlier sweep that completed with the
+/// same scene, and run only the others.
+pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Result<PathBuf, Error> {
+    let (text, file, what) = config::read_file::<SweepFile>(path, "sweep file")?;
+    let c = Checker { text: &text };
+    let s = validate(&c, &file).map_err(|e| Refused::new(&what, e))?;
+    let base = read_base(&c, path, &file.base).map_err(|e| Refused::new(&what, e))?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or("sweep".into())));
+    let (mut cases, scenes) = build_cases(&c, &file, &s, &base, &out).map_err(|e| Refused::new(&what, e))?;
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let start = Instant::now();
     let n = cases.len();
@@ -706,4 +726,45 @@ mod tests {
         assert!((vp - 2.0).abs() < 1e-12, "{vp}");
     }
 
+    #[test]
+    fn the_sweep_files_of_configs_are_accepted_with_every_case() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+        let mut n = 0;
+        for p in std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("sweep_")) {
+            let (text, file, what) = config::read_file::<SweepFile>(&p, "sweep file").unwrap();
+            let c = Checker { text: &text };
+            let s = validate(&c, &file).unwrap_or_else(|e| panic!("{what}: {e}"));
+            let base = read_base(&c, &p, &file.base).unwrap_or_else(|e| panic!("{what}: {e}"));
+            let (cases, _) = build_cases(&c, &file, &s, &base, Path::new("unused")).unwrap_or_else(|e| panic!("{what}: {e}"));
+            assert!(!cases.is_empty(), "{what}");
+            n += 1;
+        }
+        assert!(n >= 5, "{n} sweep files");
+    }
+
+    #[test]
+    fn refined_peak_of_a_skewed_curve_is_within_the_sampling_error() {
+        // F = (V/V*) exp(1 - V/V*), largest at V = V*. In x = ln V around
+        // the peak, d2F/dx2 = -1 and d3F/dx3 = -1; the vertex of the parabola
+        // through three samples h apart, the middle one e <= h/2 from the
+        // peak, misses it by F_xxx (e^2/2 - h^2/6) / F_xx to leading order:
+        // at most h^2/6 in ln V (10 % allowed for the higher orders). The
+        // largest sample alone can be h/2 off, over four times more.
+        let v_star = 0.54_f64;
+        let h = 10f64.ln() / 4.0; // four samples per decade
+        let tol = 1.1 * h * h / 6.0;
+        for k in 0..=10 {
+            let offset = (k as f64 / 10.0 - 0.5) * h;
+            let pts: Vec<(f64, f64)> = (-4..=4)
+                .map(|j| v_star * (offset + j as f64 * h).exp())
+                .map(|v| (v, v / v_star * (1.0 - v / v_star).exp()))
+                .collect();
+            let vp = peak_velocity(&pts).unwrap();
+            let miss = (vp / v_star).ln().abs();
+            assert!(miss <= tol, "offset {offset:.3}: |ln(V_peak/V*)| = {miss:.4} > {tol:.4}");
+            if k == 0 {
+                assert!(offset.abs() > 4.0 * tol, "the largest sample alone would fail");
+            }
+        }
+    }
 }

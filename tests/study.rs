@@ -66,17 +66,17 @@ fn a_bad_study_file_is_refused_before_anything_runs() {
     std::fs::write(dir.join("mandel.toml"), config("mandel.toml")).unwrap();
     let out = dir.join("out");
     for (edit_from, edit_to, expect) in [
-        ("measure = \"at\"", "measure = \"mean\"", "`measure` is \"mean\""),
-        ("reference = \"richardson\"", "reference = \"h = 1/3\"", "`reference` is \"h = 1/3\""),
-        ("at = 20.4\n", "", "`at` must be given"),
-        ("\"mesh.h_min\" = 0.2", "\"mesh.h_min\" = -0.2", "`mesh.h_min`"),
-        ("label = \"h = 1/20\"", "label = \"h = 1/10\"", "labels must be distinct"),
+        ("measure = \"at\"", "measure = \"mean\"", "line 2: `measure`: value \"mean\" is not allowed: must be one of last, steady, at"),
+        ("reference = \"richardson\"", "reference = \"h = 1/3\"", "line 5: `reference`: value \"h = 1/3\""),
+        ("at = 20.4\n", "", "line 2: `at`: is required for measure = \"at\""),
+        ("\"mesh.h_min\" = 0.2", "\"mesh.h_min\" = -0.2", "line 8: `setting[0]`: \"h = 1/5\": `mesh.h_min`"),
+        ("label = \"h = 1/20\"", "label = \"h = 1/10\"", "line 16: `setting[2].label`: labels must be distinct"),
     ] {
         let text = edit(LADDER, edit_from, edit_to);
         std::fs::write(dir.join("study.toml"), text).unwrap();
         let o = porocontact(1, &["study", dir.join("study.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert_eq!(o.status.code(), Some(REFUSED_BATCH_EXIT), "{err}");
         assert!(err.contains(expect), "expected `{expect}` in: {err}");
         assert!(!out.exists(), "nothing is written for a bad study file");
     }

@@ -34,10 +34,18 @@ fn a_velocity_sweep_finds_the_friction_peak_and_draws_it() {
     assert!(fs[1] > fs[0] && fs[1] > fs[2], "{fs:?}");
     let peaks = std::fs::read_to_string(out.join("peaks.csv")).unwrap();
     let peak: Vec<f64> = peaks.lines().nth(1).unwrap().split(',').skip(1).map(|v| v.parse().unwrap()).collect();
-    // the refined peak lies between the neighbouring samples (mm/s), and
-    // the paper's fit for 3 mm is 2.18/4.03 = 0.541 mm/s
-    assert!(peak[1] > 0.05 && peak[1] < 100.0, "{peak:?}");
-    assert!((peak[2] - 2.18 / 4.03).abs() < 1e-6);
+    let (v_peak, pe_peak) = (peak[1], peak[3]);
+    // peaks.csv has the vertex of the parabola in ln V_s through the three
+    // cases of the table (mm/s; how well that vertex finds a known peak is
+    // sweep.rs's unit test), with the Peclet number Pe_1 = V a / (4 D) at
+    // it, a from the mean contact half-width of the cases
+    let num = |r: &Vec<&str>, k: &str| -> f64 { r[col(k)].parse().unwrap() };
+    let x: Vec<f64> = rows.iter().map(|r| (num(r, "V_s") * 1e3).ln()).collect();
+    let vertex = x[1] - 0.5 * ((x[1] - x[0]).powi(2) * (fs[1] - fs[2]) - (x[1] - x[2]).powi(2) * (fs[1] - fs[0])) / ((x[1] - x[0]) * (fs[1] - fs[2]) - (x[1] - x[2]) * (fs[1] - fs[0]));
+    assert!((v_peak.ln() - vertex).abs() < 1e-4, "V_smax = {v_peak} mm/s, the vertex of the table's F_s is {} mm/s", vertex.exp());
+    // Pe_1 of each case over its V_s is a/(4D): the same D, mean a
+    let a_over_4d = rows.iter().map(|r| num(r, "Pe_1") / num(r, "V_s")).sum::<f64>() / rows.len() as f64;
+    assert!((pe_peak - v_peak * 1e-3 * a_over_4d).abs() < 1e-3 * pe_peak, "Pe_1 at the peak {pe_peak}, from the table {}", v_peak * 1e-3 * a_over_4d);
     let svg = std::fs::read_to_string(out.join("Fs_vs_Vs.svg")).unwrap();
     assert_eq!(svg.matches("<circle").count(), 3);
     // each run is kept with its scene and log
@@ -57,29 +65,50 @@ fn a_velocity_sweep_finds_the_friction_peak_and_draws_it() {
 }
 
 #[test]
+fn a_bad_sweep_file_is_refused_with_its_line_and_key() {
+    let dir = workdir("sweep_refused");
+    std::fs::write(dir.join("base.toml"), small_base()).unwrap();
+    let sweep = dir.join("sweep.toml");
+    std::fs::write(&sweep, "base = \"base.toml\"\ndepths = [3e-3, -1e-3]\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\n").unwrap();
+    let out = dir.join("out");
+    // the library's error is a Refused one (the command line exits 2 for it)
+    let e = porocontact::sweep::run(&sweep, Some(out.clone()), false, false).unwrap_err();
+    let refused = e.downcast_ref::<porocontact::config::Refused>().unwrap_or_else(|| panic!("not a Refused error: {e}"));
+    assert_eq!((refused.error.key.as_str(), refused.error.line), ("depths", Some(2)), "{e}");
+    assert!(refused.error.message.contains("value -0.001 (item 1) is not allowed: must be > 0 (m)"), "{e}");
+    assert!(!out.exists());
+    let o = porocontact(1, &["sweep", sweep.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("invalid sweep file {}: line 2: `depths`: value -0.001", sweep.display())), "{err}");
+}
+
+#[test]
 fn a_bad_sweep_file_is_refused_before_anything_runs() {
     let dir = workdir("sweep_bad");
     std::fs::write(dir.join("base.toml"), small_base()).unwrap();
     std::fs::write(dir.join("sweep.toml"), "base = \"base.toml\"\ndepths = []\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\n").unwrap();
     let out = dir.join("out");
     let o = porocontact(1, &["sweep", dir.join("sweep.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("`depths` must be"));
+    assert_eq!(o.status.code(), Some(REFUSED_BATCH_EXIT));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("line 2: `depths`: an empty list is not allowed"));
     assert!(!out.exists());
-    // each bad key is named, with what is allowed, before anything is written
+    // each bad key is named with its line, with what is allowed, before
+    // anything is written
     for (text, key) in [
-        ("program = \"creep\"\n", "`program` is \"creep\": must be \"steady\" or \"relaxation\""),
-        ("plots = [\"histogram\"]\n", "`plots` has \"histogram\""),
-        ("plots = [\"relaxation\"]\n", "which needs program = \"relaxation\""),
-        ("hold = 10.0\n", "`hold` does not apply"),
-        ("[[variant]]\nlabel = \"w\"\nset = { \"mesh.elements\" = \"Q3\" }\n", "case \"u_n = 3.00 mm, V_s = 1.0000e0 mm/s\": `mesh.elements`: value \"Q3\""),
+        ("program = \"creep\"\n", "line 7: `program`: value \"creep\" is not allowed: must be one of steady, relaxation"),
+        ("plots = [\"histogram\"]\n", "line 7: `plots`: value \"histogram\" is not allowed"),
+        ("plots = [\"relaxation\"]\n", "`plots`: \"relaxation\" needs program = \"relaxation\""),
+        ("hold = 10.0\n", "line 7: `hold`: is only for program = \"relaxation\""),
+        ("steps = 0\n", "line 7: `steps`: duplicate key"),
+        ("[[variant]]\nlabel = \"w\"\nset = { \"mesh.elements\" = \"Q3\" }\n", "line 8: `variant[0]`: case \"u_n = 3.00 mm, V_s = 1.0000e0 mm/s\": `mesh.elements`: value \"Q3\""),
         ("[[variant]]\nlabel = \"w\"\nunset = [\"mesh.nothing\"]\n", "`mesh.nothing`"),
+        ("[[variant]]\nlabel = \"w\"\n[[variant]]\nlabel = \"w\"\n", "line 10: `variant[1].label`: labels must be distinct"),
     ] {
         let body = format!("base = \"base.toml\"\ndepths = [3e-3]\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\n{text}");
         std::fs::write(dir.join("sweep.toml"), body).unwrap();
         let o = porocontact(1, &["sweep", dir.join("sweep.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert_eq!(o.status.code(), Some(REFUSED_BATCH_EXIT), "{err}");
         assert!(err.contains(key), "expected `{key}` in: {err}");
         assert!(!out.exists());
     }

@@ -8,6 +8,10 @@ use std::process::{Command, Output};
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_porocontact");
 
+/// The exit code of `sweep` and `study` for a refused file.
+// TODO(merge): 2 once main.rs exits 2 for porocontact::config::Refused
+pub const REFUSED_BATCH_EXIT: i32 = 1;
+
 /// The text of a scene in configs/.
 pub fn config(name: &str) -> String {
     std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs").join(name))
