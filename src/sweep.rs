@@ -43,16 +43,20 @@ struct SweepFile {
     base: Spanned<String>,
     /// "steady" (default) or "relaxation".
     program: Option<Spanned<String>>,
+    /// steady: "comoving" (default: one solve in the indenter's frame) or
+    /// "transient" (indent, then slide `distance` in `steps`).
+    method: Option<Spanned<String>>,
     /// Indentation depths u_n, m.
     depths: Spanned<Vec<f64>>,
     /// Sliding velocities V_s, m/s.
     velocities: Spanned<Vec<f64>>,
     /// Coulomb coefficients (default: the base scene's).
     frictions: Option<Spanned<Vec<f64>>>,
-    /// Sliding distance (steady) or the shear displacement held (relaxation), m.
-    distance: N,
+    /// Sliding distance (transient steady) or the shear displacement held
+    /// (relaxation), m.
+    distance: Option<N>,
     /// Time steps of the sliding or shearing stage.
-    steps: Spanned<i64>,
+    steps: Option<Spanned<i64>>,
     /// The first sliding step, m (the stage is then geometric, to resolve
     /// the static-friction stage of Fig. 6b; default: uniform steps).
     first_slide_step: Option<N>,
@@ -88,6 +92,9 @@ const PLOTS: [&str; 5] = ["Fs_vs_Vs", "Fs_vs_us", "profiles", "relaxation", "pla
 /// A validated sweep.
 struct Sweep {
     program: Program,
+    /// Steady sliding solved in the indenter's frame (no distance, steps,
+    /// tail: one state per case).
+    comoving: bool,
     depths: Vec<f64>,
     velocities: Vec<f64>,
     frictions: Option<Vec<f64>>,
@@ -184,12 +191,40 @@ impl Case {
     }
 }
 
+/// Whether the steady program is solved in the indenter's frame; the keys
+/// of the transient path are refused there.
+fn comoving(c: &Checker, f: &SweepFile) -> Result<bool, ConfigError> {
+    let steady = f.program.as_ref().is_none_or(|p| p.get_ref() == "steady");
+    let comoving = match &f.method {
+        None => steady,
+        Some(m) => c.choice("method", m, &["comoving", "transient"])? == "comoving",
+    };
+    if comoving && !steady {
+        return c.err("method", f.method.as_ref().expect("given").span(), "\"comoving\" is only for program = \"steady\" (a relaxation is transient)".into());
+    }
+    if comoving {
+        let only = "method = \"transient\" (the comoving solve has no sliding path)";
+        c.only_for("distance", &f.distance, false, only)?;
+        c.only_for("steps", &f.steps, false, only)?;
+        c.only_for("first_slide_step", &f.first_slide_step, false, only)?;
+        c.only_for("tail", &f.tail, false, only)?;
+    }
+    Ok(comoving)
+}
+
 fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
     let depths = c.list("depths", &f.depths, |d| d > 0.0, "> 0 (m)")?;
     let velocities = c.list("velocities", &f.velocities, |v| v > 0.0, "> 0 (m/s)")?;
     let frictions = f.frictions.as_ref().map(|m| c.list("frictions", m, |m| m >= 0.0, ">= 0 (Coulomb coefficients)")).transpose()?;
-    let distance = c.number("distance", &f.distance, |d| d > 0.0, "> 0 (m)")?;
-    let steps = c.integer("steps", &f.steps, |n| n >= 1, ">= 1")? as usize;
+    let comoving = comoving(c, f)?;
+    let required = |key: &str| c.error(key, f.depths.span(), "is required for method = \"transient\" and program = \"relaxation\"".into());
+    let (distance, steps) = if comoving {
+        (0.0, 0)
+    } else {
+        let d = f.distance.as_ref().ok_or_else(|| required("distance"))?;
+        let n = f.steps.as_ref().ok_or_else(|| required("steps"))?;
+        (c.number("distance", d, |d| d > 0.0, "> 0 (m)")?, c.integer("steps", n, |n| n >= 1, ">= 1")? as usize)
+    };
     let first_slide_step = match &f.first_slide_step {
         None => None,
         Some(h) => {
@@ -197,8 +232,13 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
             Some(c.number("first_slide_step", h, |h| h > 0.0 && h < most, &format!("in (0, distance/steps = {}) (m)", show(most)))?)
         }
     };
-    let program = program(c, f, distance)?;
+    let program = if comoving { Program::Steady { tail: 0.0 } } else { program(c, f, distance)? };
     let plots = plots(c, f.plots.as_ref(), program)?;
+    if let (true, Some(p)) = (comoving, f.plots.as_ref()) {
+        if p.get_ref().iter().any(|n| n == "Fs_vs_us") {
+            return c.err("plots", p.span(), "\"Fs_vs_us\" needs method = \"transient\" (the comoving solve has the steady state only)".into());
+        }
+    }
     let jobs = match &f.jobs {
         None => 2,
         Some(j) => c.integer("jobs", j, |n| n >= 1, ">= 1")? as usize,
@@ -212,7 +252,7 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
             variants(c, "variant", v)?
         }
     };
-    Ok(Sweep { program, depths, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
+    Ok(Sweep { program, comoving, depths, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
 }
 
 /// The loading program and its keys (each refused under the other program).
@@ -222,7 +262,7 @@ fn program(c: &Checker, f: &SweepFile, distance: f64) -> Result<Program, ConfigE
         Some(p) => c.choice("program", p, &["steady", "relaxation"])?,
     };
     // where a missing key of the program is reported
-    let here = f.program.as_ref().map_or(f.distance.span(), |p| p.span());
+    let here = f.program.as_ref().map_or(f.depths.span(), |p| p.span());
     if name == "steady" {
         let only = "program = \"relaxation\"";
         c.only_for("hold", &f.hold, false, only)?;
@@ -265,6 +305,7 @@ fn program(c: &Checker, f: &SweepFile, distance: f64) -> Result<Program, ConfigE
 fn plots(c: &Checker, given: Option<&Spanned<Vec<String>>>, program: Program) -> Result<Vec<String>, ConfigError> {
     let Some(given) = given else {
         return Ok(match program {
+            Program::Steady { tail } if tail == 0.0 => vec!["Fs_vs_Vs".into(), "profiles".into()],
             Program::Steady { .. } => vec!["Fs_vs_Vs".into(), "Fs_vs_us".into(), "profiles".into()],
             Program::Relaxation { .. } => vec!["relaxation".into(), "plateau_vs_mu".into()],
         });
@@ -290,6 +331,10 @@ fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene)
     let mut t = base.clone();
     let v = &s.variants[c.variant];
     v.apply(&mut t)?;
+    if s.comoving {
+        comoving_case(&mut t, s, c)?;
+        return finish_case(t);
+    }
     let (t_indent, t_hold) = (c.t_indent(), c.t_hold(s.distance));
     let ind = t.get_mut("indenter").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [indenter]")?;
     let radius = ind.get("radius").and_then(|v| v.as_float()).unwrap_or(0.03);
@@ -327,6 +372,43 @@ fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene)
     let mut time = toml::Table::new();
     time.insert("stage".into(), toml::Value::Array(stages.into_iter().map(toml::Value::Table).collect()));
     t.insert("time".into(), toml::Value::Table(time));
+    finish_case(t)
+}
+
+/// A steady case in the indenter's frame: the depth, the velocity, and a
+/// fine band around the contact that reaches further into the wake.
+fn comoving_case(t: &mut toml::Table, s: &Sweep, c: &Case) -> Result<(), String> {
+    t.remove("time");
+    let ind = t.get_mut("indenter").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [indenter]")?;
+    let radius = ind.get("radius").and_then(|v| v.as_float()).unwrap_or(0.03);
+    ind.insert("depth".into(), value(vec![[0.0, c.depth]]));
+    ind.remove("shear");
+    ind.remove("window");
+    for k in ["steady_distance", "steady_tolerance", "stop_at_steady"] {
+        ind.remove(k);
+    }
+    if s.frictions.is_some() {
+        ind.insert("friction".into(), toml::Value::Float(c.friction));
+    }
+    let left = ind.get("direction").and_then(|v| v.as_str()).unwrap_or("left") == "left";
+    let x0 = ind.get("x0").and_then(|v| v.as_float()).unwrap_or(0.0);
+    let mesh = t.get_mut("mesh").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [mesh]")?;
+    let h = mesh.get("h_min").and_then(|v| v.as_float()).unwrap_or(1e-3);
+    // ahead R/6, behind R (where the gel re-swells after the contact has
+    // passed): widening it to 2R moves F_s by 5e-6 (VERIFICATION.md)
+    let reach = contact_reach(radius, c.depth, h);
+    let (ahead, behind) = (reach + radius / 6.0, reach + radius);
+    let band = if left { [x0 - ahead, x0 + behind] } else { [x0 - behind, x0 + ahead] };
+    mesh.insert("fine_x".into(), value(band));
+    let mut steady = toml::Table::new();
+    steady.insert("velocity".into(), toml::Value::Float(c.velocity));
+    t.insert("steady".into(), toml::Value::Table(steady));
+    Ok(())
+}
+
+/// The common end of a case's scene: output at the end, no verification,
+/// and the scene validated as a run would.
+fn finish_case(mut t: toml::Table) -> Result<(String, Scene), String> {
     // fields and contact profile at the last step only (the profiles plot)
     let mut output = toml::Table::new();
     output.insert("every".into(), toml::Value::Integer(0));
@@ -353,6 +435,11 @@ fn outcome(c: &Case, s: &Sweep) -> Outcome {
         return o;
     };
     match s.program {
+        Program::Steady { .. } if s.comoving => {
+            if let Some(r) = h.rows.first() {
+                (o.f_s, o.f_n, o.a_left, o.a_right) = (r[cs], r[cn], r[cl], r[cr]);
+            }
+        }
         Program::Steady { tail } => {
             // the case's sliding program ends at `distance`
             let rows = h.tail(cu, s.distance, tail);

@@ -117,7 +117,7 @@ fn static_friction_stage_of_the_gel_matches_the_nearly_incompressible_elastic_co
         )
     };
     let body = format!(
-        "depths = [1.0e-3]\nvelocities = [1.0e-2]\ndistance = 2.0e-4\nsteps = 20\nfirst_slide_step = 1.0e-6\ntail = 5.0e-5\nplots = [\"Fs_vs_us\"]\n\
+        "depths = [1.0e-3]\nvelocities = [1.0e-2]\ndistance = 2.0e-4\nsteps = 20\nfirst_slide_step = 1.0e-6\ntail = 5.0e-5\nmethod = \"transient\"\nplots = [\"Fs_vs_us\"]\n\
          [[variant]]\nlabel = \"gel\"\nset = {{ \"indenter.friction\" = 0.01 }}\n\
          [[variant]]\nlabel = \"elastic 0.495\"\n{}\
          [[variant]]\nlabel = \"elastic 0.28\"\n{}",

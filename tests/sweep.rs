@@ -14,7 +14,7 @@ fn a_velocity_sweep_finds_the_friction_peak_and_draws_it() {
     std::fs::write(dir.join("base.toml"), small_base()).unwrap();
     std::fs::write(
         dir.join("sweep.toml"),
-        "base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [5.0e-5, 7.0e-4, 1.0e-1]\ndistance = 0.01\nsteps = 10\ntail = 0.004\n",
+        "base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [5.0e-5, 7.0e-4, 1.0e-1]\ndistance = 0.01\nsteps = 10\ntail = 0.004\nmethod = \"transient\"\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -69,7 +69,7 @@ fn a_bad_sweep_file_is_refused_with_its_line_and_key() {
     let dir = workdir("sweep_refused");
     std::fs::write(dir.join("base.toml"), small_base()).unwrap();
     let sweep = dir.join("sweep.toml");
-    std::fs::write(&sweep, "base = \"base.toml\"\ndepths = [3e-3, -1e-3]\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\n").unwrap();
+    std::fs::write(&sweep, "base = \"base.toml\"\ndepths = [3e-3, -1e-3]\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\nmethod = \"transient\"\n").unwrap();
     let out = dir.join("out");
     // the library's error is a Refused one (the command line exits 2 for it)
     let e = porocontact::sweep::run(&sweep, Some(out.clone()), false, false).unwrap_err();
@@ -86,7 +86,7 @@ fn a_bad_sweep_file_is_refused_with_its_line_and_key() {
 fn a_bad_sweep_file_is_refused_before_anything_runs() {
     let dir = workdir("sweep_bad");
     std::fs::write(dir.join("base.toml"), small_base()).unwrap();
-    std::fs::write(dir.join("sweep.toml"), "base = \"base.toml\"\ndepths = []\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\n").unwrap();
+    std::fs::write(dir.join("sweep.toml"), "base = \"base.toml\"\ndepths = []\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\nmethod = \"transient\"\n").unwrap();
     let out = dir.join("out");
     let o = porocontact(1, &["sweep", dir.join("sweep.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(REFUSED_BATCH_EXIT));
@@ -95,16 +95,16 @@ fn a_bad_sweep_file_is_refused_before_anything_runs() {
     // each bad key is named with its line, with what is allowed, before
     // anything is written
     for (text, key) in [
-        ("program = \"creep\"\n", "line 7: `program`: value \"creep\" is not allowed: must be one of steady, relaxation"),
-        ("plots = [\"histogram\"]\n", "line 7: `plots`: value \"histogram\" is not allowed"),
+        ("program = \"creep\"\n", "line 8: `program`: value \"creep\" is not allowed: must be one of steady, relaxation"),
+        ("plots = [\"histogram\"]\n", "line 8: `plots`: value \"histogram\" is not allowed"),
         ("plots = [\"relaxation\"]\n", "`plots`: \"relaxation\" needs program = \"relaxation\""),
-        ("hold = 10.0\n", "line 7: `hold`: is only for program = \"relaxation\""),
-        ("steps = 0\n", "line 7: `steps`: duplicate key"),
-        ("[[variant]]\nlabel = \"w\"\nset = { \"mesh.elements\" = \"Q3\" }\n", "line 8: `variant[0]`: case \"u_n = 3.00 mm, V_s = 1.0000e0 mm/s\": `mesh.elements`: value \"Q3\""),
+        ("hold = 10.0\n", "line 8: `hold`: is only for program = \"relaxation\""),
+        ("steps = 0\n", "line 8: `steps`: duplicate key"),
+        ("[[variant]]\nlabel = \"w\"\nset = { \"mesh.elements\" = \"Q3\" }\n", "line 9: `variant[0]`: case \"u_n = 3.00 mm, V_s = 1.0000e0 mm/s\": `mesh.elements`: value \"Q3\""),
         ("[[variant]]\nlabel = \"w\"\nunset = [\"mesh.nothing\"]\n", "`mesh.nothing`"),
-        ("[[variant]]\nlabel = \"w\"\n[[variant]]\nlabel = \"w\"\n", "line 10: `variant[1].label`: labels must be distinct"),
+        ("[[variant]]\nlabel = \"w\"\n[[variant]]\nlabel = \"w\"\n", "line 11: `variant[1].label`: labels must be distinct"),
     ] {
-        let body = format!("base = \"base.toml\"\ndepths = [3e-3]\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\n{text}");
+        let body = format!("base = \"base.toml\"\ndepths = [3e-3]\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\nmethod = \"transient\"\n{text}");
         std::fs::write(dir.join("sweep.toml"), body).unwrap();
         let o = porocontact(1, &["sweep", dir.join("sweep.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&o.stderr);
