@@ -459,7 +459,7 @@ impl Discretization {
             if let Frame::Comoving { vx, .. } = self.frame {
                 // the rate is the transport term, linear in U itself: the
                 // caller passes U as `u_t` and a shift of 1
-                self.convective_matrix(h, vx, dt, &mut m);
+                self.convective_matrix(e0 + k, h, vx, dt, &mut m);
             }
             if residual.is_some() || reactions.is_some() {
                 self.local_values(k, u, &mut ul);
@@ -499,13 +499,22 @@ impl Discretization {
         }
     }
 
-    /// The transport matrix of one element in the pressure row scaling.
-    fn convective_matrix(&self, h: [f64; 2], vx: f64, tau: f64, out: &mut [f64]) {
+    /// The transport matrix of element `e` in the pressure row scaling,
+    /// with the outflow side's edge term where the element touches it.
+    fn convective_matrix(&self, e: usize, h: [f64; 2], vx: f64, tau: f64, out: &mut [f64]) {
         if !self.with_pressure {
             out.fill(0.0);
             return;
         }
         poroelastic::convective_matrix(&self.re, h, vx, tau, out);
+        // the material leaves through the right side when the indenter
+        // moves left (vx < 0), and through the left one otherwise
+        let (outflow, n_xi) = if vx < 0.0 { (Side::Right, 1.0) } else { (Side::Left, -1.0) };
+        let (i, _) = self.mesh.element_ij(e);
+        let on_outflow = if n_xi > 0.0 { i + 1 == self.mesh.nx } else { i == 0 };
+        if on_outflow && self.scene.boundary.side(outflow).fluid != Some(crate::scene::FluidBc::Drained) {
+            poroelastic::outflow_edge_matrix(&self.re, h, vx, tau, n_xi, out);
+        }
         let n = self.n_loc;
         for v in &mut out[2 * self.re.n_u * n..] {
             *v *= self.pressure_scale;

@@ -39,7 +39,7 @@ use crate::output::fields::FieldWriter;
 use crate::output::history::History;
 use crate::output::vtk::write_atomically;
 use crate::petsc::{self, Mat, NonlinearSolver, Scatter, SolveReport, Vector};
-use crate::scene::Scene;
+use crate::scene::{FluidBc, Scene};
 use crate::solver;
 
 /// Depth fractions of the fallback continuation.
@@ -53,6 +53,28 @@ pub fn frame(scene: &Scene) -> Option<Frame> {
     let (ind, st) = (scene.indenter.as_ref()?, scene.steady.as_ref()?);
     let (time, depth) = *ind.depth.points.last()?;
     Some(Frame::Comoving { vx: ind.direction * st.velocity, tau: scene.mesh.h_min / st.velocity, depth, time })
+}
+
+/// The scene as the comoving frame solves it: the side where the material
+/// enters carries the transport's inflow condition, the material arrives
+/// undisturbed (ε_v = 0, imposed weakly by the integrated transport term),
+/// in place of a drained condition.
+///
+/// Why: the transport term -vx ∂_ξ ε_v is first order along ξ and needs an
+/// inflow value; a drained side (p = 0) removes the pressure test
+/// functions there, so nothing would fix the part of ε_v that is constant
+/// along a streamline (measured: the undrained limit 3 % too compliant on a
+/// 0.6 m domain, 0.7 % on the paper's; with the inflow condition 0.1 %).
+/// Far upstream (tens of contact widths) p = 0 and ε_v = 0 both hold; the
+/// transient solver gets ε_v = 0 from its initial state instead.
+pub fn comoving_scene(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    let moving_left = s.indenter.as_ref().is_some_and(|i| i.direction < 0.0);
+    let inflow = if moving_left { &mut s.boundary.left } else { &mut s.boundary.right };
+    if inflow.fluid == Some(FluidBc::Drained) {
+        inflow.fluid = Some(FluidBc::Impermeable);
+    }
+    s
 }
 
 /// What a steady solve found, besides the history row.
@@ -119,7 +141,7 @@ pub fn run(
     let start = Instant::now();
     let (rank, size) = (world.rank() as usize, world.size() as usize);
     let comm = petsc::comm_world();
-    let mut disc = Discretization::new(scene.clone(), rank, size);
+    let mut disc = Discretization::new(comoving_scene(scene), rank, size);
     disc.frame = frame(scene).expect("a steady scene has an indenter and [steady]");
     let counts = driver::unknowns(&disc);
     let n_owned = disc.dofs.n_owned();

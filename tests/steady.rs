@@ -99,8 +99,8 @@ fn slow_sliding_is_the_drained_control_and_fast_sliding_the_undrained_one() {
         drained["F_n"], slow["F_n"], undrained["F_n"], fast["F_n"], slow["F_s"], fast["F_s"]
     );
     assert!((slow["F_n"] / drained["F_n"] - 1.0).abs() < 1e-4, "slow: {} vs {}", slow["F_n"], drained["F_n"]);
-    // measured 0.7 % low (VERIFICATION.md: the fast limit)
-    assert!((fast["F_n"] / undrained["F_n"] - 1.0).abs() < 1e-2, "fast: {} vs {}", fast["F_n"], undrained["F_n"]);
+    // measured +0.09 %
+    assert!((fast["F_n"] / undrained["F_n"] - 1.0).abs() < 3e-3, "fast: {} vs {}", fast["F_n"], undrained["F_n"]);
     // a symmetric contact: F_s a tiny part of F_n (0.7 mm/s gives 1.3 %)
     assert!(slow["F_s"].abs() < 1e-5 * slow["F_n"], "slow F_s {}", slow["F_s"]);
     assert!(fast["F_s"].abs() < 1e-3 * fast["F_n"], "fast F_s {}", fast["F_s"]);
@@ -156,4 +156,25 @@ fn a_steady_run_writes_the_files_of_a_transient_run() {
     let r = only_row(&out);
     assert!((r["F_s"] - r["reaction_x_bottom"]).abs() < 1e-6 * r["F_n"]);
     assert!((r["F_n"] - r["reaction_y_bottom"]).abs() < 1e-6 * r["F_n"]);
+}
+
+#[test]
+fn the_inflow_condition_makes_fast_sliding_undrained_on_a_short_domain() {
+    // On a domain only 20 R long the part of ε_v that is constant along a
+    // streamline is cheap: without the inflow condition (ε_v = 0 where the
+    // material enters, src/steady.rs::comoving_scene) fast sliding was 3 %
+    // more compliant than the undrained instant. The control: the transient
+    // solver's indentation at 1 m/s on the same mesh (3 ms: the gel drains
+    // a layer of sqrt(D t) = 0.05 mm, a fortieth of an element).
+    let t = small_indent_mesh(&config("slide.toml"));
+    let t = edit(&t, "fine_x = [-0.045, 0.012]", "fine_x = [-0.015, 0.03]");
+    let t = edit(&t, "depth = [[0.0, 0.0], [0.3, 3.0e-3], [1.0e6, 3.0e-3]]", "depth = [[0.0, 0.0], [0.003, 3.0e-3]]");
+    let t = edit(&t, "shear = [[0.0, 0.0], [0.3, 0.0], [43.157, 0.03]]", "");
+    let t = edit(&t, "until = 0.3\nsteps = 6", "until = 0.003\nsteps = 6");
+    let t = edit(&t, "[[time.stage]]                # sliding: 0.5 mm (half an element) per step\nuntil = 43.157\nsteps = 60\n", "");
+    let undrained = history(&run_scene("short_undrained_instant", &t, 1, &[])).pop().unwrap();
+    let fast = only_row(&run_scene("short_fast", &small_steady(10.0), 1, &[]));
+    eprintln!("short domain: F_n = {:.4} steady at 10 m/s, {:.4} the undrained instant", fast["F_n"], undrained["F_n"]);
+    // measured +0.08 %
+    assert!((fast["F_n"] / undrained["F_n"] - 1.0).abs() < 3e-3, "{} vs {}", fast["F_n"], undrained["F_n"]);
 }

@@ -138,6 +138,39 @@ pub fn convective_matrix(re: &ReferenceElement, h: [f64; 2], vx: f64, tau: f64, 
     }
 }
 
+/// The outflow edge's part of the transport term: on the vertical side
+/// where the material leaves the domain (n_ξ = `side`, ±1), the
+/// integration by parts of `convective_matrix` leaves
+///
+/// ```text
+/// -τ ∮_out (a·n) w ε_v dΓ,   a·n = -vx n_ξ > 0
+/// ```
+///
+/// (a = -vx e_ξ is the material's velocity in the indenter's frame). On
+/// the inflow side the term is dropped: that imposes ε_v = 0 there, weakly
+/// (the material enters undisturbed). On a drained side w = 0 and the term
+/// vanishes. Adds to the pressure rows of `c` (row-major n×n).
+pub fn outflow_edge_matrix(re: &ReferenceElement, h: [f64; 2], vx: f64, tau: f64, side: f64, c: &mut [f64]) {
+    let n = local_size(re, true);
+    let (jx, jy) = (2.0 / h[0], 2.0 / h[1]);
+    let (nu, np) = (re.n_u, re.n_p);
+    let po = 2 * nu;
+    let a_n = -vx * side;
+    let (mut v, mut dx, mut dy) = (vec![0.0; nu], vec![0.0; nu], vec![0.0; nu]);
+    let (mut pv, mut pdx, mut pdy) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+    for (eta, w) in crate::fe::gauss_1d(re.u_order + 1) {
+        crate::fe::shape_2d(re.u_order, side, eta, &mut v, &mut dx, &mut dy);
+        crate::fe::shape_2d(1, side, eta, &mut pv, &mut pdx, &mut pdy);
+        let f = -tau * a_n * w * 0.5 * h[1];
+        for b in 0..np {
+            for i in 0..nu {
+                c[(po + b) * n + 2 * i] += f * pv[b] * dx[i] * jx;
+                c[(po + b) * n + 2 * i + 1] += f * pv[b] * dy[i] * jy;
+            }
+        }
+    }
+}
+
 /// The element matrices of a rectangle split by how they scale with its size:
 /// with a = hy/hx and b = hx/hy (d/dx = (2/hx) d/dξ, dΩ = hx hy/4 dξ dη),
 ///
@@ -504,6 +537,29 @@ mod tests {
                     assert_eq!(c[i * n + j], 0.0);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn outflow_edge_term_is_the_flux_of_the_strain() {
+        // u = (c x, 0): ε_v = c. On the right edge (n_ξ = +1) the term is
+        // -τ (a·n) c ∫ w_b dy with a·n = -vx: -τ (-vx) c hy/2 for the two
+        // right corners, and nothing for the left ones.
+        let re = ReferenceElement::new(ElementPair::Q2Q1);
+        let n = local_size(&re, true);
+        let (hx, hy, vx, tau, strain) = (0.3, 0.2, -0.7, 2.0, 1e-3);
+        let mut c = vec![0.0; n * n];
+        outflow_edge_matrix(&re, [hx, hy], vx, tau, 1.0, &mut c);
+        let mut u = vec![0.0; n];
+        for (k, (x, _)) in nodes(&re).into_iter().enumerate() {
+            u[2 * k] = strain * x;
+        }
+        let po = 2 * re.n_u;
+        for b in 0..4 {
+            let r: f64 = (0..n).map(|j| c[(po + b) * n + j] * u[j]).sum();
+            let right = re.u_node_ref([0, 2, 6, 8][b]).0 > 0.0;
+            let expected = if right { -tau * (-vx) * strain * hy / 2.0 } else { 0.0 };
+            assert!((r - expected).abs() < 1e-15, "row {b}: {r} vs {expected}");
         }
     }
 
