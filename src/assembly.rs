@@ -55,7 +55,8 @@ pub struct Discretization {
     pub elem_p_split: Vec<i32>,
     /// Pressure unknowns owned by this rank.
     pub n_owned_pressure: usize,
-    /// The contact nodes this rank owns (frictionless normal contact).
+    /// The contact nodes this rank owns (normal contact, with a tangential
+    /// multiplier too when the indenter has friction).
     pub contact: Vec<ContactNode>,
 }
 

@@ -4,10 +4,13 @@
 //!
 //! Module map:
 //! - [`petsc`]: the thin safe layer over PETSc (the only `unsafe` code);
+//! - [`config`]: what the scene, sweep and study files share (located
+//!   errors, checks of values, [`config::Refused`] for refused input);
 //! - [`scene`]: the TOML scene, validated into SI values;
 //! - [`mesh`], [`dofs`]: the graded structured mesh, unknowns, partition;
 //! - [`fe`]: shape functions and quadrature;
-//! - [`physics`]: pointwise kernels (poroelastic, elastic);
+//! - [`physics`]: pointwise kernels (poroelastic and elastic, contact with
+//!   Coulomb friction);
 //! - [`assembly`]: the one assembly loop and the system TS solves;
 //! - [`solver`]: PETSc option defaults and field-split wiring;
 //! - [`driver`]: the time loop; [`output`]: history, fields, run.json;
@@ -15,7 +18,7 @@
 //!   [`collective`]: how the ranks agree on failures and stop requests;
 //! - [`analytic`]: reference solutions (Terzaghi, Mandel, Hertz) for verification;
 //! - [`batch`]: many runs side by side, for [`sweep`] (parameter grids and
-//!   the paper's figures) and `study` (what accuracy costs).
+//!   the paper's figures) and [`study`] (what accuracy costs).
 #![deny(unsafe_code)]
 
 /// The error of a step that can fail in many ways (a file, PETSc, a refused

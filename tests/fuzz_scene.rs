@@ -229,9 +229,18 @@ proptest! {
 
 #[test]
 fn deeply_nested_arrays_are_refused_not_a_stack_overflow() {
+    // alone, and as the value of a key of a valid scene: refused by the
+    // parser's recursion limit, naming the key, not a stack overflow
+    let (_, scene) = scenes().into_iter().find(|(name, _)| name == "mandel.toml").unwrap();
+    let h_min = scene.lines().find(|l| l.starts_with("h_min = ")).unwrap().to_string();
     for depth in [100, 10_000] {
-        let text = format!("x = {}{}\n", "[".repeat(depth), "]".repeat(depth));
-        check(&text).unwrap();
+        let nested = format!("{}{}", "[".repeat(depth), "]".repeat(depth));
+        for (text, key) in [(format!("x = {nested}\n"), "x"), (scene.replacen(&h_min, &format!("h_min = {nested}"), 1), "mesh.h_min")] {
+            check(&text).unwrap();
+            let e = Scene::from_str(&text).err().unwrap_or_else(|| panic!("{depth} nested arrays at `{key}` were accepted"));
+            assert_eq!(e.key, key, "{e}");
+            assert!(e.message.contains("recursion limit"), "{e}");
+        }
     }
 }
 

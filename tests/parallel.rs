@@ -104,13 +104,7 @@ fn hand_coded_jacobian_matches_finite_differences() {
         let scene = edit(&scene, &h, "h_min = 0.1");
         let steps = scene.lines().find(|l| l.starts_with("steps = ")).unwrap().to_string();
         let scene = edit(&scene, &steps, "steps = 2");
-        let dir = workdir(&format!("jac_{ranks}"));
-        let path = dir.join("scene.toml");
-        std::fs::write(&path, scene).unwrap();
-        let o = porocontact(ranks, &["run", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "-snes_test_jacobian"]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let text = String::from_utf8_lossy(&o.stdout);
-        let ratios = jacobian_ratios(&text);
+        let (ratios, text) = fd_jacobian_check_on(&format!("jac_{ranks}"), &scene, ranks);
         assert!(!ratios.is_empty(), "no Jacobian test output: {text}");
         // PETSc: O(1e-8) means correct; a wrong entry gives O(1e-2) or more
         for r in ratios {

@@ -15,7 +15,7 @@
 //! the machine's own byte order. [`Encoding::Ascii`] writes the same file with decimal numbers,
 //! which is handy for reading a small mesh by eye while debugging.
 //!
-//! Why every file goes through [`write_atomically`](super::atomic::write_atomically): ParaView (or a test, or a post-processing
+//! Why every file goes through [`write_atomically`]: ParaView (or a test, or a post-processing
 //! script) may open a file while the solver is still writing it, and a solver killed half way
 //! through a write must not leave a truncated file under the final name. Each file is therefore
 //! built completely in memory, written to a temporary file in the same folder, flushed to disk,

@@ -105,11 +105,16 @@
 //! Hence a mesh-independent choice is
 //!
 //! ```text
-//! c_n = c_t = E* = 2 G / (1 - ν)     (drained plane-strain contact modulus, Pa)
+//! c_n = E* = 2 G / (1 - ν)     (drained plane-strain contact modulus, Pa)
+//! c_t = E* / 10                (the scene's default, `indenter.complementarity_tangential`)
 //! ```
 //!
 //! (the undrained, instantaneous value is `4 G`; `G`, `2G` or `4G` work
-//! equally well, the order of magnitude is what matters).
+//! equally well for `c_n`, the order of magnitude is what matters). For the
+//! tangential row the default is ten times smaller (scene/validate.rs):
+//! measured with mu = 0.2 (VERIFICATION.md), `c_t = E*` makes semismooth
+//! Newton cycle between stick and slip (steps cut up to 10 times), `E*/10`
+//! needs no cuts and gives the same force, and `10 E*` fails.
 //! Had the multipliers been contact pressures (Pa, e.g. mortar), the
 //! matching constant would be `E*/h` (Pa/m) instead. On quadratic (Q2)
 //! surfaces the consistent nodal forces of a uniform pressure are in the
@@ -412,7 +417,7 @@ pub struct FrictionParams {
     /// Normal complementarity constant, Pa; must be the same `c_n` as in
     /// `normal_ncp` so that both rows agree on the contact set.
     pub c_n: f64,
-    /// Tangential complementarity constant, Pa (`≈ E*`, like `c_n`).
+    /// Tangential complementarity constant, Pa (scene default `E*/10`).
     pub c_t: f64,
 }
 

@@ -2,7 +2,7 @@
 //! program, time steps, output, solver options), parsed and validated into
 //! plain values in SI units.
 //!
-//! Parsing happens in two layers: [`raw`] mirrors the file (unknown keys
+//! Parsing happens in two layers: `raw` mirrors the file (unknown keys
 //! refused, numbers kept with their position in the file), and [`Scene`]
 //! holds only validated values. Every rejection names the key, the value,
 //! what is allowed, and the line (the [`crate::config`] toolkit, shared with

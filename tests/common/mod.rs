@@ -100,10 +100,15 @@ pub fn rate(h: &[f64], err: &[f64]) -> f64 {
 /// Jacobian with finite differences at every Newton iterate) and return
 /// the ratios it printed, with the printed text for messages.
 pub fn fd_jacobian_check(name: &str, scene: &str) -> (Vec<f64>, String) {
+    fd_jacobian_check_on(name, scene, 1)
+}
+
+/// [`fd_jacobian_check`] on `ranks` MPI ranks.
+pub fn fd_jacobian_check_on(name: &str, scene: &str, ranks: usize) -> (Vec<f64>, String) {
     let dir = workdir(name);
     let path = dir.join("scene.toml");
     std::fs::write(&path, scene).unwrap();
-    let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "-snes_test_jacobian"]);
+    let o = porocontact(ranks, &["run", path.to_str().unwrap(), "--out", dir.join("out").to_str().unwrap(), "-snes_test_jacobian"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
     (jacobian_ratios(&text), text)
