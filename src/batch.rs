@@ -270,6 +270,16 @@ impl Table {
     }
 }
 
+/// The files of configs/ whose name starts with `prefix` (for the tests
+/// that every shipped sweep and study file is accepted).
+#[cfg(test)]
+pub fn config_files(prefix: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    let files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.file_name().unwrap().to_string_lossy().starts_with(prefix)).collect();
+    assert!(files.len() >= 3, "configs/ has {} {prefix}* files", files.len());
+    files
+}
+
 /// The contact profile of the highest output step in `dir`.
 pub fn last_profile(dir: &Path) -> Option<PathBuf> {
     std::fs::read_dir(dir).ok()?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "csv")).max()

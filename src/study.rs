@@ -391,9 +391,7 @@ mod tests {
 
     #[test]
     fn the_study_files_of_configs_are_accepted_with_every_setting() {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
-        let mut n = 0;
-        for p in std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("study_")) {
+        for p in crate::batch::config_files("study_") {
             let (text, file, what) = config::read_file::<StudyFile>(&p, "study file").unwrap();
             let c = Checker { text: &text };
             let f = validate(&c, &file, None).unwrap_or_else(|e| panic!("{what}: {e}"));
@@ -401,8 +399,6 @@ mod tests {
             for v in &f.variants {
                 setting_scene(&base, v).unwrap_or_else(|e| panic!("{what}: {}: {e}", v.label));
             }
-            n += 1;
         }
-        assert!(n >= 3, "{n} study files");
     }
 }

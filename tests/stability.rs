@@ -6,6 +6,7 @@
 //! - bounded fields (the pore-pressure range, F_s against F_n),
 //! - global force balance: the force on the indenter equals the reaction of
 //!   the fixed base (the other sides are free), to 1e-6 F_n.
+//!
 //! The numbers quoted as "measured" are from these reduced runs.
 
 mod common;
