@@ -34,7 +34,8 @@ pub enum Frame {
     /// (see `poroelastic::convective_matrix`). `tau` (s) scales the mass
     /// balance rows, as Δt does in the transient rows; loads (tractions, a
     /// plate's force) are read at `time`.
-    Comoving { vx: f64, tau: f64, depth: f64, time: f64 },
+    /// `supg`: streamline-upwind stabilization of the transport term.
+    Comoving { vx: f64, tau: f64, depth: f64, time: f64, supg: bool },
 }
 
 /// Everything fixed by the scene and the partition.
@@ -456,10 +457,10 @@ impl Discretization {
             }
             let (_, h) = self.mesh.element_box(e0 + k);
             self.pieces.matrices(h, dt, &mut a, &mut m);
-            if let Frame::Comoving { vx, .. } = self.frame {
+            if let Frame::Comoving { vx, supg, .. } = self.frame {
                 // the rate is the transport term, linear in U itself: the
                 // caller passes U as `u_t` and a shift of 1
-                self.convective_matrix(e0 + k, h, vx, dt, &mut m);
+                self.convective_matrix(e0 + k, h, vx, dt, supg, &mut m);
             }
             if residual.is_some() || reactions.is_some() {
                 self.local_values(k, u, &mut ul);
@@ -501,12 +502,16 @@ impl Discretization {
 
     /// The transport matrix of element `e` in the pressure row scaling,
     /// with the outflow side's edge term where the element touches it.
-    fn convective_matrix(&self, e: usize, h: [f64; 2], vx: f64, tau: f64, out: &mut [f64]) {
+    fn convective_matrix(&self, e: usize, h: [f64; 2], vx: f64, tau: f64, supg: bool, out: &mut [f64]) {
         if !self.with_pressure {
             out.fill(0.0);
             return;
         }
         poroelastic::convective_matrix(&self.re, h, vx, tau, out);
+        let diffusivity = self.scene.material.diffusivity();
+        if supg && diffusivity > 0.0 {
+            poroelastic::supg_matrix(&self.re, h, vx, tau, diffusivity, out);
+        }
         // the material leaves through the right side when the indenter
         // moves left (vx < 0), and through the left one otherwise
         let (outflow, n_xi) = if vx < 0.0 { (Side::Right, 1.0) } else { (Side::Left, -1.0) };

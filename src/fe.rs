@@ -20,6 +20,16 @@ pub fn lagrange_1d(order: usize, x: f64) -> ([f64; 3], [f64; 3]) {
     }
 }
 
+/// Second derivatives of the 1D Lagrange polynomials (constant: 0 for
+/// order 1, (1, -2, 1) for order 2).
+pub fn lagrange_1d_second(order: usize) -> [f64; 3] {
+    match order {
+        1 => [0.0; 3],
+        2 => [1.0, -2.0, 1.0],
+        _ => panic!("order {order} is not supported"),
+    }
+}
+
 /// Tensor-product shape functions of `order` at (xi, eta): values and
 /// reference derivatives, each of length (order+1)^2.
 pub fn shape_2d(order: usize, xi: f64, eta: f64, val: &mut [f64], dxi: &mut [f64], deta: &mut [f64]) {

@@ -52,7 +52,7 @@ const DEPTH_RAMP: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
 pub fn frame(scene: &Scene) -> Option<Frame> {
     let (ind, st) = (scene.indenter.as_ref()?, scene.steady.as_ref()?);
     let (time, depth) = *ind.depth.points.last()?;
-    Some(Frame::Comoving { vx: ind.direction * st.velocity, tau: scene.mesh.h_min / st.velocity, depth, time })
+    Some(Frame::Comoving { vx: ind.direction * st.velocity, tau: scene.mesh.h_min / st.velocity, depth, time, supg: st.supg })
 }
 
 /// The scene as the comoving frame solves it: the side where the material

@@ -171,6 +171,51 @@ pub fn outflow_edge_matrix(re: &ReferenceElement, h: [f64; 2], vx: f64, tau: f64
     }
 }
 
+/// Streamline-upwind Petrov-Galerkin stabilization of the transport term
+/// (Brooks & Hughes 1982), for steady sliding at `vx` (the indenter's
+/// velocity; the material moves at a = -vx e_ξ), rows scaled by `tau` as
+/// in `convective_matrix`:
+///
+/// ```text
+/// -τ Σ_K τ_K ∫_K (a·∇w) (a·∇ε_v - ∇·(κ∇p)) dΩ
+///   = -τ Σ_K τ_K vx² ∫_K ∂_ξ w (∂_ξξ u_x + ∂_ξη u_y) dΩ
+/// τ_K = h_ξ / (2 |vx|) (coth Pe_K - 1/Pe_K),   Pe_K = |vx| h_ξ / (2 D)
+/// ```
+///
+/// The weight is the strong residual of the mass balance, so the term
+/// vanishes for the exact solution (consistent), and τ_K ~ h_ξ makes it
+/// vanish as the mesh is refined. Within an element the Darcy part of the
+/// residual is zero (∇²p = 0 for bilinear p). D = (k/η)(λ + 2G) is the
+/// consolidation coefficient, the diffusivity of ε_v. Adds to `c`.
+pub fn supg_matrix(re: &ReferenceElement, h: [f64; 2], vx: f64, tau: f64, diffusivity: f64, c: &mut [f64]) {
+    let n = local_size(re, true);
+    let pe = vx.abs() * h[0] / (2.0 * diffusivity);
+    // coth(Pe) - 1/Pe, with its small-Pe series (Pe/3) where it cancels
+    let upwind = if pe < 1e-3 { pe / 3.0 } else { 1.0 / pe.tanh() - 1.0 / pe };
+    let tau_k = h[0] / (2.0 * vx.abs()) * upwind;
+    let (jx, jy) = (2.0 / h[0], 2.0 / h[1]);
+    let det = 0.25 * h[0] * h[1];
+    let (nu, np, o) = (re.n_u, re.n_p, re.u_order);
+    let po = 2 * nu;
+    let m = o + 1;
+    let d2 = crate::fe::lagrange_1d_second(o);
+    for (q, &(xi, eta, w)) in re.qpoints.iter().enumerate() {
+        let (_, dfx) = crate::fe::lagrange_1d(o, xi);
+        let (fy, dfy) = crate::fe::lagrange_1d(o, eta);
+        let f = -tau * tau_k * vx * vx * w * det;
+        for b in 0..np {
+            let wx = re.p_dxi[q * np + b] * jx * f;
+            for i in 0..nu {
+                let (a, bb) = (i % m, i / m);
+                let dxx = d2[a] * fy[bb] * jx * jx;
+                let dxy = dfx[a] * dfy[bb] * jx * jy;
+                c[(po + b) * n + 2 * i] += wx * dxx;
+                c[(po + b) * n + 2 * i + 1] += wx * dxy;
+            }
+        }
+    }
+}
+
 /// The element matrices of a rectangle split by how they scale with its size:
 /// with a = hy/hx and b = hx/hy (d/dx = (2/hx) d/dξ, dΩ = hx hy/4 dξ dη),
 ///
@@ -560,6 +605,38 @@ mod tests {
             let right = re.u_node_ref([0, 2, 6, 8][b]).0 > 0.0;
             let expected = if right { -tau * (-vx) * strain * hy / 2.0 } else { 0.0 };
             assert!((r - expected).abs() < 1e-15, "row {b}: {r} vs {expected}");
+        }
+    }
+
+    #[test]
+    fn supg_weighs_the_streamwise_change_of_the_strain() {
+        // u = (x^3/6, 0) is not in Q2; use u = (x^2/2, x y) again: ε_v = 2x,
+        // ∂_ξ ε_v = 2: row b is -τ τ_K vx² ∫ ∂_x w_b 2 dΩ = -τ τ_K vx² 2 (±hy/2).
+        // A uniform strain (u = (c x, c y)) gives nothing: the term is
+        // consistent with a field that does not change along the flow.
+        let re = ReferenceElement::new(ElementPair::Q2Q1);
+        let n = local_size(&re, true);
+        let (hx, hy, vx, tau, d) = (0.3, 0.2, -0.7, 2.0, 0.01);
+        let mut c = vec![0.0; n * n];
+        supg_matrix(&re, [hx, hy], vx, tau, d, &mut c);
+        let pe: f64 = 0.7 * hx / (2.0 * d);
+        let tau_k = hx / (2.0 * 0.7) * (1.0 / pe.tanh() - 1.0 / pe);
+        let x = nodes(&re);
+        let po = 2 * re.n_u;
+        let apply = |u: &dyn Fn(f64, f64) -> (f64, f64), b: usize| -> f64 {
+            let mut v = vec![0.0; n];
+            for (k, &(xk, yk)) in x.iter().enumerate() {
+                (v[2 * k], v[2 * k + 1]) = u(xk, yk);
+            }
+            (0..n).map(|j| c[(po + b) * n + j] * v[j]).sum()
+        };
+        for b in 0..4 {
+            let right = re.u_node_ref([0, 2, 6, 8][b]).0 > 0.0;
+            let sign = if right { 1.0 } else { -1.0 };
+            let expected = -tau * tau_k * vx * vx * 2.0 * sign * hy / 2.0;
+            let r = apply(&|x, y| (0.5 * x * x, x * y), b);
+            assert!((r - expected).abs() < 1e-12 * expected.abs(), "row {b}: {r} vs {expected}");
+            assert!(apply(&|x, y| (1e-3 * x, 1e-3 * y), b).abs() < 1e-18);
         }
     }
 

@@ -28,6 +28,7 @@ pub struct Scene {
 #[serde(deny_unknown_fields)]
 pub struct Steady {
     pub velocity: N,
+    pub stabilization: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]

@@ -290,4 +290,6 @@ pub struct Scene {
 pub struct SteadySpec {
     /// V_s, m/s (> 0); the direction is the indenter's.
     pub velocity: f64,
+    /// SUPG on the transport term of the mass balance (default) or none.
+    pub supg: bool,
 }

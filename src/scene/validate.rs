@@ -67,7 +67,21 @@ fn steady(c: &Checker, scene: &raw::Scene) -> Result<Option<SteadySpec>, SceneEr
         return c.err("indenter.shear", sh.span(), "is not for a steady scene: the indenter slides at steady.velocity for ever, and the fields are solved in its frame (remove shear, or [steady] for a transient run)".into());
     }
     let velocity = c.number("steady.velocity", &st.velocity, |v| v > 0.0, "> 0 (m/s; the direction is indenter.direction)")?;
-    Ok(Some(SteadySpec { velocity }))
+    // SUPG weighs the strong residual, whose transport part needs second
+    // derivatives of the displacement: Q1 has no ∂_ξξ u_x, and the partial
+    // residual it would weigh made the Q1/Q1 pressure worse (VERIFICATION.md)
+    let q2 = scene.mesh.elements.as_ref().is_none_or(|e| e.get_ref() == "Q2Q1");
+    let supg = match &st.stabilization {
+        None => q2,
+        Some(v) => {
+            let on = c.choice("steady.stabilization", v, &["supg", "none"])? == "supg";
+            if on && !q2 {
+                return c.err("steady.stabilization", v.span(), "\"supg\" needs mesh.elements = \"Q2Q1\": it weighs the strong residual, and Q1 displacements have no second derivative along the flow (use \"none\")".into());
+            }
+            on
+        }
+    };
+    Ok(Some(SteadySpec { velocity, supg }))
 }
 
 impl raw::Material {
