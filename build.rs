@@ -35,6 +35,8 @@ fn main() {
         .allowlist_function("(Petsc|Vec|Mat|KSP|PC|SNES|TS|IS|ISLocalToGlobalMapping|VecScatter|MatNullSpace|PetscViewer|PetscOptions|PetscObject|PetscError|PetscLog).*")
         .allowlist_type("(Petsc|Vec|Mat|KSP|PC|SNES|TS|IS|InsertMode|ScatterMode|NormType|MatAssemblyType|MatOption|MatReuse|CopyMode|DM).*")
         .allowlist_var("(PETSC_|TS_|SNES_|KSP_|PC_|MAT_).*")
+        // PETSc's own names of converged reasons (src/petsc/ts.rs)
+        .allowlist_var("(TS|SNES|KSP)ConvergedReasons")
         .blocklist_item("MPI_.*")
         .blocklist_item("ompi_.*")
         .blocklist_type("MPI_.*")

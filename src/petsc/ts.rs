@@ -62,76 +62,93 @@ pub struct Ts {
     ctx: Box<Context>,
 }
 
-/// Converged reasons as PETSc names them.
-fn ts_reason_name(r: i32) -> &'static str {
-    match r {
-        0 => "TS_CONVERGED_ITERATING",
-        1 => "TS_CONVERGED_TIME",
-        2 => "TS_CONVERGED_ITS",
-        3 => "TS_CONVERGED_USER",
-        4 => "TS_CONVERGED_EVENT",
-        -1 => "TS_DIVERGED_NONLINEAR_SOLVE",
-        -2 => "TS_DIVERGED_STEP_REJECTED",
-        -3 => "TS_FORWARD_DIVERGED_LINEAR_SOLVE",
-        _ => "TS_UNKNOWN_REASON",
+/// PETSc's own names of converged reasons: its string arrays
+/// `TSConvergedReasons`, `SNESConvergedReasons` and `KSPConvergedReasons`,
+/// which point into the middle of a table indexed by the (possibly negative)
+/// reason and run on past the last name with the enum's type name, its
+/// prefix and NULL. The most negative reason is not in the table, so it
+/// comes from the enum in the bindings; the prefix ("SNES_") is ours, since
+/// SNES's table in PETSc 3.18 leaves it empty.
+struct ReasonTable {
+    names: *const *const std::os::raw::c_char,
+    lowest: i32,
+    type_name: &'static str,
+    prefix: &'static str,
+}
+
+impl ReasonTable {
+    fn ts() -> ReasonTable {
+        // SAFETY: a plain read of a pointer PETSc initialises statically.
+        let names = unsafe { ffi::TSConvergedReasons };
+        ReasonTable { names, lowest: ffi::TSADJOINT_DIVERGED_LINEAR_SOLVE, type_name: "TSConvergedReason", prefix: "TS_" }
+    }
+
+    fn snes() -> ReasonTable {
+        // SAFETY: as in `ts`.
+        let names = unsafe { ffi::SNESConvergedReasons };
+        ReasonTable { names, lowest: ffi::SNES_DIVERGED_TR_DELTA, type_name: "SNESConvergedReason", prefix: "SNES_" }
+    }
+
+    fn ksp() -> ReasonTable {
+        // SAFETY: as in `ts`.
+        let names = unsafe { ffi::KSPConvergedReasons };
+        ReasonTable { names, lowest: ffi::KSP_DIVERGED_PC_FAILED, type_name: "KSPConvergedReason", prefix: "KSP_" }
+    }
+
+    /// The entry at `i`, for `lowest <= i` and `i` at most the type name's
+    /// index (callers walk up from 0 and stop there, or at NULL).
+    fn entry(&self, i: i32) -> Option<String> {
+        // SAFETY: PETSc's table holds every index from `lowest` up to the
+        // type name, its prefix and a terminating NULL; callers stay in
+        // that range (`highest` stops at the type name or at NULL, `name`
+        // reads only from `lowest` to `highest`).
+        let p = unsafe { *self.names.offset(i as isize) };
+        (!p.is_null()).then(|| c_name(p))
+    }
+
+    /// The largest reason in the table (the entry before the type name).
+    fn highest(&self) -> Option<i32> {
+        (0..64).find_map(|i| match self.entry(i) {
+            None => Some(None),
+            Some(name) if name == self.type_name => Some(Some(i - 1)),
+            Some(_) => None,
+        })?
+    }
+
+    /// "SNES_DIVERGED_MAX_IT" for -5: PETSc's name with its enum prefix,
+    /// or "SNES_UNKNOWN_REASON" for a value PETSc's table does not name.
+    fn name(&self, r: i32) -> String {
+        let prefix = self.prefix;
+        let known = self.highest().filter(|&h| r >= self.lowest && r <= h).and_then(|_| self.entry(r));
+        match known.map(|n| n.trim().to_string()).filter(|n| !n.is_empty()) {
+            Some(n) => format!("{prefix}{n}"),
+            None => format!("{prefix}UNKNOWN_REASON"),
+        }
     }
 }
 
-pub fn snes_reason_name(r: i32) -> &'static str {
-    match r {
-        2 => "SNES_CONVERGED_FNORM_ABS",
-        3 => "SNES_CONVERGED_FNORM_RELATIVE",
-        4 => "SNES_CONVERGED_SNORM_RELATIVE",
-        5 => "SNES_CONVERGED_ITS",
-        0 => "SNES_CONVERGED_ITERATING",
-        -1 => "SNES_DIVERGED_FUNCTION_DOMAIN",
-        -2 => "SNES_DIVERGED_FUNCTION_COUNT",
-        -3 => "SNES_DIVERGED_LINEAR_SOLVE",
-        -4 => "SNES_DIVERGED_FNORM_NAN",
-        -5 => "SNES_DIVERGED_MAX_IT",
-        -6 => "SNES_DIVERGED_LINE_SEARCH",
-        -7 => "SNES_DIVERGED_INNER",
-        -8 => "SNES_DIVERGED_LOCAL_MIN",
-        -9 => "SNES_DIVERGED_DTOL",
-        -10 => "SNES_DIVERGED_JACOBIAN_DOMAIN",
-        -11 => "SNES_DIVERGED_TR_DELTA",
-        _ => "SNES_UNKNOWN_REASON",
-    }
+/// PETSc's name of a TS converged reason, e.g. "TS_DIVERGED_NONLINEAR_SOLVE".
+pub fn ts_reason_name(r: i32) -> String {
+    ReasonTable::ts().name(r)
 }
 
-fn ksp_reason_name(r: i32) -> &'static str {
-    match r {
-        1 => "KSP_CONVERGED_RTOL_NORMAL",
-        9 => "KSP_CONVERGED_ATOL_NORMAL",
-        2 => "KSP_CONVERGED_RTOL",
-        3 => "KSP_CONVERGED_ATOL",
-        4 => "KSP_CONVERGED_ITS",
-        5 => "KSP_CONVERGED_CG_NEG_CURVE",
-        6 => "KSP_CONVERGED_CG_CONSTRAINED",
-        7 => "KSP_CONVERGED_STEP_LENGTH",
-        8 => "KSP_CONVERGED_HAPPY_BREAKDOWN",
-        0 => "KSP_CONVERGED_ITERATING",
-        -2 => "KSP_DIVERGED_NULL",
-        -3 => "KSP_DIVERGED_ITS",
-        -4 => "KSP_DIVERGED_DTOL",
-        -5 => "KSP_DIVERGED_BREAKDOWN",
-        -6 => "KSP_DIVERGED_BREAKDOWN_BICG",
-        -7 => "KSP_DIVERGED_NONSYMMETRIC",
-        -8 => "KSP_DIVERGED_INDEFINITE_PC",
-        -9 => "KSP_DIVERGED_NANORINF",
-        -10 => "KSP_DIVERGED_INDEFINITE_MAT",
-        -11 => "KSP_DIVERGED_PC_FAILED",
-        _ => "KSP_UNKNOWN_REASON",
-    }
+/// PETSc's name of a SNES converged reason, e.g. "SNES_DIVERGED_MAX_IT".
+pub fn snes_reason_name(r: i32) -> String {
+    ReasonTable::snes().name(r)
+}
+
+/// PETSc's name of a KSP converged reason, e.g. "KSP_DIVERGED_ITS".
+pub fn ksp_reason_name(r: i32) -> String {
+    ReasonTable::ksp().name(r)
 }
 
 /// How one step ended.
 #[derive(Debug, Clone)]
 pub struct StepReport {
     pub converged: bool,
-    pub ts_reason: &'static str,
-    pub snes_reason: &'static str,
-    pub ksp_reason: &'static str,
+    pub ts_reason: String,
+    pub snes_reason: String,
+    pub ksp_reason: String,
     /// The failure message of a callback, if one failed.
     pub callback_error: Option<String>,
 }
@@ -506,4 +523,31 @@ fn c_name(p: *const std::os::raw::c_char) -> String {
     }
     // SAFETY: PETSc type names are static NUL-terminated strings.
     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // PETSc's arrays are static data of the library: no PetscInitialize needed
+    #[test]
+    fn reasons_have_petscs_own_names() {
+        assert_eq!(snes_reason_name(ffi::SNES_DIVERGED_MAX_IT), "SNES_DIVERGED_MAX_IT");
+        assert_eq!(snes_reason_name(ffi::SNES_CONVERGED_FNORM_RELATIVE), "SNES_CONVERGED_FNORM_RELATIVE");
+        assert_eq!(snes_reason_name(ffi::SNES_DIVERGED_TR_DELTA), "SNES_DIVERGED_TR_DELTA");
+        assert_eq!(ksp_reason_name(ffi::KSP_DIVERGED_PC_FAILED), "KSP_DIVERGED_PC_FAILED");
+        assert_eq!(ksp_reason_name(ffi::KSP_CONVERGED_ATOL_NORMAL), "KSP_CONVERGED_ATOL_NORMAL");
+        assert_eq!(ts_reason_name(ffi::TS_DIVERGED_NONLINEAR_SOLVE), "TS_DIVERGED_NONLINEAR_SOLVE");
+        assert_eq!(ts_reason_name(ffi::TS_CONVERGED_TIME), "TS_CONVERGED_TIME");
+    }
+
+    #[test]
+    fn gaps_and_values_outside_the_table_are_unknown() {
+        // SNES has no reason 1, KSP no -1 (blank entries in PETSc's tables)
+        assert_eq!(snes_reason_name(1), "SNES_UNKNOWN_REASON");
+        assert_eq!(ksp_reason_name(-1), "KSP_UNKNOWN_REASON");
+        assert_eq!(snes_reason_name(1000), "SNES_UNKNOWN_REASON");
+        assert_eq!(ksp_reason_name(-1000), "KSP_UNKNOWN_REASON");
+        assert_eq!(ts_reason_name(-1000), "TS_UNKNOWN_REASON");
+    }
 }
