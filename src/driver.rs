@@ -76,7 +76,7 @@ fn reaction_sides(scene: &Scene) -> Vec<Side> {
 /// `porocontact plan`: what a run would do, without solving.
 pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
     let disc = Discretization::new(scene.clone(), world.rank() as usize, world.size() as usize);
-    let applied = solver::configure(scene)?;
+    let (applied, _) = solver::configure(scene)?;
     if world.rank() != 0 {
         return Ok(());
     }
@@ -406,14 +406,14 @@ pub fn run(
     // an unknown option value fails on every rank; a failure on one rank
     // only is caught by the agreement's time-out
     let configured = (|| -> Result<_, Error> {
-        let applied = solver::configure(scene)?;
+        let (applied, program_options) = solver::configure(scene)?;
         ts.set_from_options()?;
         let s = sim.borrow();
-        let fields = solver::register_fields(&ts, &s.disc, s.schur_pre.as_ref())?;
-        Ok((applied, fields))
+        let fields = solver::register_fields(&ts, &s.disc, s.schur_pre.as_ref(), &program_options)?;
+        Ok((applied, program_options, fields))
     })();
     agreement.check(outcome(&configured), 0)?;
-    let Ok((applied, _fields)) = configured else { unreachable!("the ranks agreed that none failed") };
+    let Ok((applied, program_options, _fields)) = configured else { unreachable!("the ranks agreed that none failed") };
 
     // Resume: every rank reads the checkpoint and takes the values it owns.
     let resumed = if options.resume {
@@ -521,7 +521,7 @@ pub fn run(
     let mut t_prev = resumed.as_ref().map_or(0.0, |s| s.time);
     let mut step = resumed.as_ref().map_or(0, |s| s.step);
     let (mut newton_prev, mut linear_prev) = (0, 0);
-    let user_adapt = petsc::Options::has("-ts_adapt_type")?;
+    let user_adapt = program_options.ts_adapt_type;
     let mut u_prev = u.duplicate()?;
     // The predictor of contact steps: Newton starts from the last step's
     // trend, u_n + (dt/dt_(n-1)) (u_n - u_(n-1)), instead of u_n. With the
@@ -533,7 +533,7 @@ pub fn run(
     let kinks: Vec<f64> = scene.indenter.as_ref().map(|ind| ind.depth.breakpoints().chain(ind.shear.breakpoints()).collect()).unwrap_or_default();
     let mut last_dt: Option<f64> = None;
     // `-porocontact_predictor 0` turns it off (for comparison, BENCHMARKS.md)
-    let predictor_on = !matches!(petsc::Options::get("-porocontact_predictor")?.as_deref(), Some("0" | "false" | "no"));
+    let predictor_on = program_options.predictor;
     let mut steady = scene.indenter.as_ref().and_then(|ind| {
         ind.steady_distance.map(|d| SteadyDetector { distance: d, tolerance: ind.steady_tolerance, samples: Vec::new() })
     });

@@ -27,6 +27,7 @@ pub mod dofs;
 pub mod driver;
 pub mod fe;
 pub mod mesh;
+pub mod options;
 pub mod output;
 #[allow(unsafe_code)]
 pub mod petsc;

@@ -13,6 +13,7 @@
 //! solve (MUMPS LU, with an ordering Debian's MUMPS has: no METIS/SCOTCH).
 
 use crate::assembly::Discretization;
+use crate::options::ProgramOptions;
 use crate::petsc::{self, IndexSet, Mat, NullSpace, Options, Ts, Vector};
 use crate::scene::Scene;
 
@@ -21,28 +22,37 @@ use crate::scene::Scene;
 pub const MUMPS_ORDERING: &str = "2";
 
 /// Put the scene's options and our defaults into the options database,
-/// without overriding anything the user set. Returns the defaults applied.
-pub fn configure(scene: &Scene) -> petsc::Result<Vec<(String, String)>> {
+/// without overriding anything the user set, and read porocontact's own
+/// options (once, between the two). Returns the defaults applied and the
+/// options read.
+pub fn configure(scene: &Scene) -> petsc::Result<(Vec<(String, String)>, ProgramOptions)> {
     let mut applied = Vec::new();
     for (name, value) in &scene.solver_options {
         if Options::set_default(name, value)? {
             applied.push((name.clone(), value.clone()));
         }
     }
+    let options = ProgramOptions::read()?;
+    apply_defaults(scene, &options, &mut applied)?;
+    Ok((applied, options))
+}
+
+/// Our defaults, where the user and the scene set nothing.
+fn apply_defaults(scene: &Scene, options: &ProgramOptions, applied: &mut Vec<(String, String)>) -> petsc::Result<()> {
     let mut default = |name: &str, value: &str| -> petsc::Result<()> {
         if Options::set_default(name, value)? {
             applied.push((name.to_string(), value.to_string()));
         }
         Ok(())
     };
-    if !Options::has("-pc_type")? {
+    if options.pc_type.is_none() {
         default("-ksp_type", "preonly")?;
         default("-pc_type", "lu")?;
         default("-pc_factor_mat_solver_type", "mumps")?;
     } else {
         default("-ksp_type", "fgmres")?;
     }
-    if Options::get("-pc_type")?.as_deref() == Some("fieldsplit") {
+    if options.pc_type.as_deref() == Some("fieldsplit") {
         // A scalable block preconditioner that needs nothing else on the
         // command line: lower-triangular Schur factorization, one GAMG
         // V-cycle on the displacement block (with its rigid-body modes) and
@@ -76,7 +86,7 @@ pub fn configure(scene: &Scene) -> petsc::Result<Vec<(String, String)>> {
     default("-mat_mumps_icntl_7", MUMPS_ORDERING)?;
     default("-snes_linesearch_type", "basic")?;
     default("-ts_type", "beuler")?;
-    Ok(applied)
+    Ok(())
 }
 
 /// The index sets naming the fields, and the displacement split's
@@ -129,7 +139,7 @@ fn rigid_body_modes(disc: &Discretization, owned_u: &[i32]) -> petsc::Result<Nul
 /// The displacement split gets the rigid-body modes as its near-null space
 /// (for GAMG), and the Schur complement is preconditioned by the
 /// fixed-stress matrix unless `-pc_fieldsplit_schur_precondition` is given.
-pub fn register_fields(ts: &Ts, disc: &Discretization, schur_pre: Option<&Mat>) -> petsc::Result<Fields> {
+pub fn register_fields(ts: &Ts, disc: &Discretization, schur_pre: Option<&Mat>, options: &ProgramOptions) -> petsc::Result<Fields> {
     let (u, p) = disc.dofs.owned_fields();
     let comm = petsc::comm_world();
     let fields = Fields {
@@ -150,7 +160,7 @@ pub fn register_fields(ts: &Ts, disc: &Discretization, schur_pre: Option<&Mat>) 
         pc.fieldsplit_set_is("pressure", p)?;
     }
     if let Some(sp) = schur_pre {
-        if !Options::has("-pc_fieldsplit_schur_precondition")? {
+        if !options.schur_precondition {
             pc.fieldsplit_set_schur_pre(sp)?;
         }
     }
