@@ -32,6 +32,7 @@ pub mod output;
 #[allow(unsafe_code)]
 pub mod petsc;
 pub mod physics;
+pub mod postprocess;
 pub mod scene;
 pub mod solver;
 pub mod study;

@@ -248,7 +248,7 @@ fn main() -> ExitCode {
         let result = match cli.command.as_str() {
             "plan" => driver::plan(&scene, &world).map(|_| None),
             _ => {
-                let options = RunOptions { scene_path: &cli.scene, resume: cli.resume };
+                let options = RunOptions { scene_path: &cli.scene, resume: cli.resume, progress: false };
                 driver::run(&scene, &out, &world, &version, &options, agreement).map(Some)
             }
         };

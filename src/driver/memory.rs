@@ -1,0 +1,88 @@
+//! The memory a scene needs, estimated before anything is allocated, and
+//! the limit it is checked against.
+
+use crate::assembly::Discretization;
+use crate::scene::Scene;
+
+/// Rough memory estimate: the COO pattern, the matrix, and a direct
+/// factorization with fill ~ 30x the matrix in 2D (measured order of magnitude).
+pub fn estimate_memory_mib(disc: &Discretization) -> f64 {
+    memory_mib(disc.mesh.n_elements(), disc.n_loc)
+}
+
+/// The same estimate from the scene alone, without building the mesh or
+/// the unknowns: `run` checks it before allocating anything.
+pub fn estimate_scene_memory_mib(scene: &Scene) -> f64 {
+    let n_u = (scene.mesh.elements.displacement_order() + 1).pow(2);
+    let n_loc = 2 * n_u + if scene.material.has_pressure() { 4 } else { 0 };
+    memory_mib(crate::mesh::cell_count(&scene.mesh), n_loc)
+}
+
+fn memory_mib(n_elements: usize, n_loc: usize) -> f64 {
+    let nnz = n_elements as f64 * (n_loc * n_loc) as f64;
+    let bytes = nnz * (8.0 + 4.0 + 4.0) + nnz * 12.0 + 30.0 * nnz * 0.3 * 12.0;
+    bytes / (1024.0 * 1024.0)
+}
+
+/// Where the memory limit of a run comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MemoryLimit {
+    /// `--memory-limit MiB` on the command line.
+    CommandLine(f64),
+    /// The POROCONTACT_MEMORY_LIMIT_MIB environment variable.
+    Environment(f64),
+    /// MemTotal in /proc/meminfo: the machine's physical memory.
+    Physical(f64),
+    /// Nothing to compare with (no /proc/meminfo): no check.
+    Unknown,
+}
+
+impl MemoryLimit {
+    /// The command line's value, else the environment's, else MemTotal.
+    pub fn resolve(cli: Option<f64>) -> Result<MemoryLimit, String> {
+        if let Some(v) = cli {
+            return Ok(MemoryLimit::CommandLine(v));
+        }
+        if let Ok(text) = std::env::var("POROCONTACT_MEMORY_LIMIT_MIB") {
+            return match text.trim().parse::<f64>() {
+                Ok(v) if v > 0.0 && v.is_finite() => Ok(MemoryLimit::Environment(v)),
+                _ => Err(format!("POROCONTACT_MEMORY_LIMIT_MIB = \"{text}\" is not allowed: must be a number of MiB > 0")),
+            };
+        }
+        let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+            let line = m.lines().find(|l| l.starts_with("MemTotal:"))?.to_string();
+            let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+            Some(kib / 1024.0)
+        });
+        Ok(total.map_or(MemoryLimit::Unknown, MemoryLimit::Physical))
+    }
+
+    pub fn mib(&self) -> Option<f64> {
+        match *self {
+            MemoryLimit::CommandLine(v) | MemoryLimit::Environment(v) | MemoryLimit::Physical(v) => Some(v),
+            MemoryLimit::Unknown => None,
+        }
+    }
+
+    pub fn source(&self) -> &'static str {
+        match self {
+            MemoryLimit::CommandLine(_) => "--memory-limit",
+            MemoryLimit::Environment(_) => "POROCONTACT_MEMORY_LIMIT_MIB",
+            MemoryLimit::Physical(_) => "the physical memory, MemTotal in /proc/meminfo",
+            MemoryLimit::Unknown => "unknown",
+        }
+    }
+}
+
+/// Refuse a scene whose estimated memory exceeds the limit (all ranks of
+/// one machine share it, so the estimate is for the whole problem).
+pub fn check_memory(scene: &Scene, limit: &MemoryLimit) -> Result<f64, String> {
+    let need = estimate_scene_memory_mib(scene);
+    match limit.mib() {
+        Some(have) if need > have => Err(format!(
+            "the scene needs an estimated {need:.0} MiB of memory, more than the limit of {have:.0} MiB ({}): coarsen mesh.h_min, raise mesh.growth, or set a higher limit with --memory-limit MiB",
+            limit.source()
+        )),
+        _ => Ok(need),
+    }
+}
