@@ -22,6 +22,7 @@ pub mod analytic;
 pub mod assembly;
 pub mod batch;
 pub mod checkpoint;
+pub mod cli;
 pub mod collective;
 pub mod dofs;
 pub mod driver;
