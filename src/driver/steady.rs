@@ -70,7 +70,7 @@ impl Steady {
             "window": det.distance, "tolerance": det.tolerance,
         }));
         if rank == 0 {
-            eprintln!("porocontact: steady sliding at u_s = {u_s:.4e} m (t = {time:.4e} s): F_s = {fs:.6e} N/m, F_n = {fn_:.6e} N/m");
+            super::progress::message(&format!("porocontact: steady sliding at u_s = {u_s:.4e} m (t = {time:.4e} s): F_s = {fs:.6e} N/m, F_n = {fn_:.6e} N/m"));
         }
         true
     }
