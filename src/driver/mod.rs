@@ -14,10 +14,11 @@
 //! - [`hooks`]: test hooks; [`memory`]: the memory estimate and limit;
 //!   [`plan`]: `porocontact plan`.
 //!
-//! A steady (comoving-frame) solve would sit beside the time loop: the same
-//! [`RunContext::new`] and [`Outputs::new`] / [`Outputs::start`], its own
-//! solve in place of [`Stepper`], then [`Outputs::record`] with step 1 and
-//! [`finish`]'s run.json.
+//! A steady (comoving-frame) solve would sit beside the time loop, in a
+//! file of its own here: the same [`RunContext::new`], [`Outputs::new`] and
+//! [`Outputs::start`]; its own solve on `ctx.ts` / `ctx.sim` / `ctx.u` in
+//! place of [`Stepper`]; then [`Outputs::record`] with step 1, and
+//! `finish` with `(1, time)` for run.json.
 
 use std::path::Path;
 use std::rc::Rc;
@@ -167,7 +168,7 @@ pub fn run(
         Ok(End::Completed)
     })();
     progress.finish();
-    finish(&ctx, &outputs, &stepper, &steady, end, options).map(|(steps, wall_seconds)| RunSummary {
+    finish(&ctx, &outputs, (stepper.step, stepper.t_prev), &steady, end, options).map(|(steps, wall_seconds)| RunSummary {
         steps,
         wall_seconds,
         last_forces,
@@ -213,10 +214,11 @@ fn record(
     Ok((end, forces))
 }
 
-/// The end of a run: a failure that was not agreed on yet is agreed on
-/// now, and run.json says how the run ended. Returns the steps and the wall
-/// time, or the error to exit with (128 + N after signal N).
-fn finish(ctx: &RunContext, outputs: &Outputs, stepper: &Stepper, steady: &Steady, end: Result<End, Error>, options: &RunOptions) -> Result<(usize, f64), Error> {
+/// The end of a run whose last recorded state is `(step, time)`: a failure
+/// that was not agreed on yet is agreed on now, and run.json says how the
+/// run ended. Returns the steps and the wall time, or the error to exit
+/// with (128 + N after signal N).
+fn finish(ctx: &RunContext, outputs: &Outputs, last: (usize, f64), steady: &Steady, end: Result<End, Error>, options: &RunOptions) -> Result<(usize, f64), Error> {
     // a failure that was not agreed on yet (a PETSc call that failed on one
     // rank) is agreed on now, while every PETSc object is still alive: the
     // solver's destructors are collective
@@ -224,7 +226,7 @@ fn finish(ctx: &RunContext, outputs: &Outputs, stepper: &Stepper, steady: &Stead
         Err(e) if !e.is::<Shared>() => ctx.agreement.check(Err(e), 0).map(|_| End::Completed),
         o => o,
     };
-    let (rank, step, out) = (ctx.rank, stepper.step, ctx.out);
+    let (rank, (step, t_last), out) = (ctx.rank, last, ctx.out);
     let wall = ctx.start.elapsed().as_secs_f64();
     let status = match end {
         Err(e) => {
@@ -238,7 +240,7 @@ fn finish(ctx: &RunContext, outputs: &Outputs, stepper: &Stepper, steady: &Stead
             let message = format!(
                 "stopped by {} after step {step} (t = {:.6e} s), with that step's outputs and checkpoint written: continue with `porocontact run {} --resume {}`",
                 petsc::signals::name(signal),
-                stepper.t_prev,
+                t_last,
                 options.scene_path.display(),
                 out.display()
             );
