@@ -53,7 +53,7 @@ pub enum Command {
 pub struct RunArgs {
     /// The scene file (TOML).
     pub scene: PathBuf,
-    /// The output folder [default: out/<scene file name>].
+    /// The output folder [default: out/NAME, NAME being the scene file's name].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Continue the stopped run in DIR from its checkpoint.
@@ -74,7 +74,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub progress: bool,
     /// PETSc options, e.g. -pc_type fieldsplit -ksp_monitor -log_view; they
-    /// override the scene's [solver] options.
+    /// override the scene's solver options.
     #[arg(value_name = "PETSc options", trailing_var_arg = true, allow_hyphen_values = true)]
     pub petsc: Vec<String>,
 }
@@ -92,7 +92,7 @@ pub struct PlanArgs {
 pub struct SweepArgs {
     /// The sweep file (TOML).
     pub sweep: PathBuf,
-    /// The output folder [default: out/<sweep file name>].
+    /// The output folder [default: out/NAME, NAME being the sweep file's name].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Overwrite an output folder that holds an earlier sweep.
@@ -107,7 +107,7 @@ pub struct SweepArgs {
 pub struct StudyArgs {
     /// The study file (TOML).
     pub study: PathBuf,
-    /// The output folder [default: out/<study file name>].
+    /// The output folder [default: out/NAME, NAME being the study file's name].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Overwrite an output folder that holds an earlier study.
@@ -122,14 +122,14 @@ pub struct StudyArgs {
     pub tol: Option<f64>,
 }
 
-/// --out, or out/<input file name>.
+/// --out, or `out/<input file name>`.
 fn output_folder(input: &Path, out: &Option<PathBuf>) -> PathBuf {
     let stem = input.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or("scene".into());
     out.clone().unwrap_or_else(|| PathBuf::from("out").join(stem))
 }
 
 impl RunArgs {
-    /// The output folder: --resume DIR, --out DIR, or out/<scene name>.
+    /// The output folder: --resume DIR, --out DIR, or `out/<scene name>`.
     pub fn output_folder(&self) -> PathBuf {
         output_folder(&self.scene, &self.resume.clone().or(self.out.clone()))
     }

@@ -12,7 +12,7 @@
 //!   checkpoint; run.json in [`run_json`]);
 //! - [`steady`]: steady-sliding detection; [`progress`]: the terminal line;
 //! - [`hooks`]: test hooks; [`memory`]: the memory estimate and limit;
-//!   [`plan`]: `porocontact plan`.
+//!   [`plan`](mod@plan): `porocontact plan`.
 //!
 //! A steady (comoving-frame) solve would sit beside the time loop, in a
 //! file of its own here: the same [`RunContext::new`], [`Outputs::new`] and
