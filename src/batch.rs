@@ -130,6 +130,9 @@ pub struct Job {
     pub args: Vec<String>,
     /// Shown in the progress lines.
     pub label: String,
+    /// A job whose solution this one starts from (`run --guess`), once it
+    /// has completed: the next job waits for it.
+    pub guess_from: Option<usize>,
 }
 
 /// How a job ended.
@@ -158,16 +161,26 @@ fn completed_before(job: &Job) -> Option<f64> {
 pub fn run_all(jobs: &[Job], parallel: usize, force: bool, resume: bool, mut done: impl FnMut(usize, Done)) -> std::io::Result<()> {
     let exe = std::env::current_exe()?;
     let mut running: Vec<(usize, Child, Instant)> = Vec::new();
-    let (mut next, mut finished) = (0, 0);
+    // how each job ended (None: not yet), and the jobs not yet started
+    let mut ended: Vec<Option<bool>> = vec![None; jobs.len()];
+    let mut pending: Vec<usize> = (0..jobs.len()).collect();
+    let mut finished = 0;
     while finished < jobs.len() {
-        while running.len() < parallel.max(1) && next < jobs.len() {
+        while running.len() < parallel.max(1) {
+            // the first job whose guess (if any) has ended
+            let Some(k) = pending.iter().position(|&i| jobs[i].guess_from.is_none_or(|g| ended[g].is_some())) else { break };
+            let next = pending.remove(k);
             let job = &jobs[next];
             if let Some(wall) = completed_before(job).filter(|_| resume) {
                 done(next, Done { completed: true, wall, kept: true });
+                ended[next] = Some(true);
                 finished += 1;
-                next += 1;
                 continue;
             }
+            let guess: Vec<std::ffi::OsString> = match job.guess_from {
+                Some(g) if ended[g] == Some(true) => vec!["--guess".into(), jobs[g].dir.join("out").into()],
+                _ => Vec::new(),
+            };
             std::fs::create_dir_all(&job.dir)?;
             let scene_path = job.dir.join("scene.toml");
             write_atomically(&scene_path, job.scene.as_bytes())?;
@@ -179,6 +192,7 @@ pub fn run_all(jobs: &[Job], parallel: usize, force: bool, resume: bool, mut don
                 .arg("--out")
                 .arg(job.dir.join("out"))
                 .args((force || resume).then_some("--force"))
+                .args(&guess)
                 .args(&job.args)
                 // one core per run: OpenBLAS's threads would fight the other runs
                 .env("OPENBLAS_NUM_THREADS", "1")
@@ -186,13 +200,13 @@ pub fn run_all(jobs: &[Job], parallel: usize, force: bool, resume: bool, mut don
                 .stderr(Stdio::from(log))
                 .spawn()?;
             running.push((next, child, Instant::now()));
-            next += 1;
         }
         std::thread::sleep(std::time::Duration::from_millis(100));
         let mut k = 0;
         while k < running.len() {
             if let Some(status) = running[k].1.try_wait()? {
                 let (i, _, t0) = running.remove(k);
+                ended[i] = Some(status.success());
                 done(i, Done { completed: status.success(), wall: t0.elapsed().as_secs_f64(), kept: false });
                 finished += 1;
             } else {

@@ -34,7 +34,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::dofs::{DofMap, NONE};
-use crate::output::vtk::write_atomically;
+use crate::output::atomic::write_atomically;
 use crate::scene::Scene;
 
 const MAGIC: &str = "porocontact checkpoint 1\n";

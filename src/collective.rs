@@ -64,6 +64,9 @@ impl Shared {
 
 /// The exit code an error calls for (1 unless it says otherwise).
 pub fn exit_code(e: &Error) -> u8 {
+    if e.is::<crate::config::Refused>() {
+        return 2; // a sweep or study file that was refused
+    }
     e.downcast_ref::<Shared>().map_or(1, |s| s.code)
 }
 

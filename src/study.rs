@@ -220,7 +220,7 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli
     for (i, v) in f.variants.iter().enumerate() {
         let refused = |e: String| Refused::new(&what, c.error(&format!("setting[{i}]"), file.setting[i].label.span(), format!("\"{}\": {e}", v.label)));
         let scene = setting_scene(&base, v).map_err(refused)?;
-        jobs.push(Job { dir: out.join(slug(&v.label)), scene, args: v.options.clone(), label: v.label.clone() });
+        jobs.push(Job { dir: out.join(slug(&v.label)), scene, args: v.options.clone(), label: v.label.clone(), guess_from: None });
     }
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let parallel = f.jobs;

@@ -546,7 +546,14 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
     let jobs: Vec<Job> = cases
         .iter()
         .zip(scenes)
-        .map(|(c, scene)| Job { dir: c.dir.clone(), scene, args: s.variants[c.variant].options.clone(), label: c.full_label(&s) })
+        .enumerate()
+        .map(|(i, (c, scene))| Job {
+            dir: c.dir.clone(),
+            scene,
+            args: s.variants[c.variant].options.clone(),
+            label: c.full_label(&s),
+            guess_from: s.comoving.then(|| continuation(&cases, i)).flatten(),
+        })
         .collect();
     let mut finished = 0;
     run_all(&jobs, s.jobs, force, resume, |i, d: Done| {
@@ -571,6 +578,15 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
         return Err(format!("{failed} of {n} runs failed; the table in {} marks them", out.join("sweep.csv").display()).into());
     }
     Ok(out)
+}
+
+/// Continuation in velocity: a comoving case starts from the solution of
+/// the case before it on the same curve (variant, depth, friction), the
+/// nearest velocity solved before it when the file lists the velocities in
+/// order. Newton then starts next to its solution (BENCHMARKS.md).
+fn continuation(cases: &[Case], i: usize) -> Option<usize> {
+    let c = &cases[i];
+    (0..i).rev().find(|&j| cases[j].variant == c.variant && cases[j].depth == c.depth && cases[j].friction == c.friction)
 }
 
 fn write_results(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {

@@ -178,3 +178,33 @@ fn the_inflow_condition_makes_fast_sliding_undrained_on_a_short_domain() {
     // measured +0.08 %
     assert!((fast["F_n"] / undrained["F_n"] - 1.0).abs() < 3e-3, "{} vs {}", fast["F_n"], undrained["F_n"]);
 }
+
+#[test]
+fn a_steady_solve_continues_from_a_nearby_velocity_to_the_same_state() {
+    // --guess DIR: Newton starts from the steady state of another velocity
+    // (what a comoving sweep does along each curve). The state it reaches
+    // is the same (to the Newton tolerance), in fewer iterations.
+    let first = run_scene("guess_from", &small_steady(0.7e-3), 1, &[]);
+    let cold = only_row(&run_scene("guess_cold", &small_steady(1.0e-3), 1, &[]));
+    let warm_out = run_scene("guess_warm", &small_steady(1.0e-3), 2, &["--guess", first.to_str().unwrap()]);
+    let warm = only_row(&warm_out);
+    for k in ["F_n", "F_s", "a_left", "a_right", "p_max"] {
+        assert!((cold[k] - warm[k]).abs() <= 1e-8 * cold[k].abs(), "{k}: {} cold, {} warm", cold[k], warm[k]);
+    }
+    eprintln!("Newton iterations: {} cold, {} from 0.7 mm/s", cold["newton_iterations"], warm["newton_iterations"]);
+    assert!(warm["newton_iterations"] < cold["newton_iterations"]);
+    // a transient scene, or a transient run as the guess, is refused
+    let dir = workdir("guess_refused");
+    let transient = small_indent_mesh(&config("slide.toml"));
+    std::fs::write(dir.join("t.toml"), &transient).unwrap();
+    let o = porocontact(1, &["run", dir.join("t.toml").to_str().unwrap(), "--out", dir.join("t").to_str().unwrap(), "--guess", first.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("only a steady scene"));
+    let short = edit(&transient, "until = 43.157\nsteps = 60", "until = 0.6\nsteps = 1");
+    let short = edit(&short, "[43.157, 0.03]", "[0.6, 2.1e-4]");
+    let tr = run_scene("guess_transient", &short, 1, &[]);
+    std::fs::write(dir.join("s.toml"), small_steady(1.0e-3)).unwrap();
+    let o = porocontact(1, &["run", dir.join("s.toml").to_str().unwrap(), "--out", dir.join("s").to_str().unwrap(), "--guess", tr.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a steady run"));
+}

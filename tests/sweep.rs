@@ -113,3 +113,31 @@ fn a_bad_sweep_file_is_refused_before_anything_runs() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_comoving_sweep_continues_each_curve_in_velocity() {
+    // program = "steady" solves each case in the indenter's frame; each
+    // case of a curve starts from the one before it (run --guess)
+    let dir = workdir("sweep_comoving");
+    std::fs::write(dir.join("base.toml"), small_base()).unwrap();
+    std::fs::write(dir.join("sweep.toml"), "base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [5.0e-5, 7.0e-4, 1.0e-1]\nplots = [\"Fs_vs_Vs\"]\n").unwrap();
+    let out = dir.join("out");
+    let o = porocontact(1, &["sweep", dir.join("sweep.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = |v: &str| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(out.join(format!("un3.000mm_v{v}/out/run.json"))).unwrap()).unwrap() };
+    let (slow, mid, fast) = (run("5.0000e-5"), run("7.0000e-4"), run("1.0000e-1"));
+    assert_eq!(slow["steady_state"]["method"], "comoving");
+    assert!(slow["steady_state"]["initial_guess"].is_null());
+    assert!(mid["steady_state"]["initial_guess"].as_str().unwrap().ends_with("un3.000mm_v5.0000e-5/out"));
+    assert!(fast["steady_state"]["initial_guess"].as_str().unwrap().ends_with("un3.000mm_v7.0000e-4/out"));
+    // the friction peak of Fig. 3 on this coarse mesh: the middle velocity
+    // resists most
+    let fs: Vec<f64> = [&slow, &mid, &fast].iter().map(|r| r["steady_state"]["F_s"].as_f64().unwrap()).collect();
+    assert!(fs[1] > fs[0] && fs[1] > fs[2], "{fs:?}");
+    // the comoving method has no sliding path: its keys are refused
+    std::fs::write(dir.join("bad.toml"), "base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [1e-3]\ndistance = 0.01\n").unwrap();
+    let o = porocontact(1, &["sweep", dir.join("bad.toml").to_str().unwrap(), "--out", dir.join("bad").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(REFUSED_BATCH_EXIT));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`distance`: is only for method = \"transient\""), "{}", String::from_utf8_lossy(&o.stderr));
+}
+

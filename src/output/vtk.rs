@@ -25,9 +25,7 @@ use std::fmt::Write as _;
 use std::io;
 use std::path::Path;
 
-// TODO(merge): old path, remove after merge (driver.rs, output/history.rs and
-// checkpoint.rs still import write_atomically from here)
-pub use super::atomic::write_atomically;
+use super::atomic::write_atomically;
 
 /// Cell shapes we write. Quad4 = VTK_QUAD (9), Quad9 = VTK_BIQUADRATIC_QUAD (28) with VTK's node
 /// order (4 corners counter-clockwise, 4 edge midpoints (0-1, 1-2, 2-3, 3-0), centre):

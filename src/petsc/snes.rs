@@ -37,8 +37,8 @@ pub struct NonlinearSolver {
 #[derive(Debug, Clone)]
 pub struct SolveReport {
     pub converged: bool,
-    pub snes_reason: &'static str,
-    pub ksp_reason: &'static str,
+    pub snes_reason: String,
+    pub ksp_reason: String,
     pub iterations: usize,
     pub linear_iterations: usize,
     pub callback_error: Option<String>,

@@ -8,9 +8,8 @@ use std::process::{Command, Output};
 
 pub const BIN: &str = env!("CARGO_BIN_EXE_porocontact");
 
-/// The exit code of `sweep` and `study` for a refused file.
-// TODO(merge): 2 once main.rs exits 2 for porocontact::config::Refused
-pub const REFUSED_BATCH_EXIT: i32 = 1;
+/// The exit code of `sweep` and `study` for a refused file (refused input).
+pub const REFUSED_BATCH_EXIT: i32 = 2;
 
 /// The text of a scene in configs/.
 pub fn config(name: &str) -> String {

@@ -1,0 +1,245 @@
+//! Steady sliding solved in the indenter's frame: one nonlinear solve
+//! instead of a long transient.
+//!
+//! In steady sliding the fields do not change in a frame that moves with
+//! the indenter, ξ = x - x_c(t). The material rate of a field f is then
+//! -ẋ_c ∂f/∂ξ, and the problem on the same mesh (now fixed to the
+//! indenter) reads
+//!
+//! ```text
+//! equilibrium:   ∇·(σ'(u) - p I) = 0                      (unchanged)
+//! mass balance:  -ẋ_c ∂_ξ(∇·u) - ∇·((k/η) ∇p) = 0
+//! contact:       the exact gap and normal of the fixed circle, the min-NCP;
+//!                with friction every contact point slips one way, so
+//!                λ_t = μ λ_n against the substrate's slip
+//! ```
+//!
+//! (`poroelastic::convective_matrix`, `contact::steady_slip_ncp`). The
+//! discrete system is the transient one with the rate matrix replaced by the
+//! transport matrix (`assembly::Frame::Comoving`), solved by PETSc's SNES
+//! with the same options and defaults as the TS's Newton solver.
+//!
+//! The first solve starts from the undeformed state; if semismooth Newton
+//! does not converge from there, the depth is reached in steps (each solve
+//! starting from the last), and the message says so.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+
+use super::measures::StepInfo;
+use super::outputs::{Outputs, Position};
+use super::steady::Steady;
+use super::{finish, End, Error, Forces, RunContext, RunOptions, RunSummary};
+use crate::assembly::{Frame, Simulation};
+use crate::collective::{Agreement, Shared};
+use crate::petsc::{self, NonlinearSolver, SolveReport, Vector};
+use crate::scene::{FluidBc, Scene};
+
+/// Depth fractions of the fallback continuation.
+const DEPTH_RAMP: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
+
+/// The comoving frame of a steady scene: the indenter's signed velocity, the
+/// final depth of its program, and the reference time of the mass-balance
+/// rows, the time to cross the smallest element (as a transient step of
+/// one element's sliding would be).
+pub fn frame(scene: &Scene) -> Option<Frame> {
+    let (ind, st) = (scene.indenter.as_ref()?, scene.steady.as_ref()?);
+    let (time, depth) = *ind.depth.points.last()?;
+    Some(Frame::Comoving { vx: ind.direction * st.velocity, tau: scene.mesh.h_min / st.velocity, depth, time, supg: st.supg })
+}
+
+/// The scene as the comoving frame solves it: the side where the material
+/// enters carries the transport's inflow condition, the material arrives
+/// undisturbed (ε_v = 0, imposed weakly by the integrated transport term),
+/// in place of a drained condition.
+///
+/// Why: the transport term -vx ∂_ξ ε_v is first order along ξ and needs an
+/// inflow value; a drained side (p = 0) removes the pressure test
+/// functions there, so nothing would fix the part of ε_v that is constant
+/// along a streamline (measured: the undrained limit 3 % too compliant on a
+/// 0.6 m domain, 0.7 % on the paper's; with the inflow condition 0.1 %).
+/// Far upstream (tens of contact widths) p = 0 and ε_v = 0 both hold; the
+/// transient solver gets ε_v = 0 from its initial state instead.
+pub fn comoving_scene(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    let moving_left = s.indenter.as_ref().is_some_and(|i| i.direction < 0.0);
+    let inflow = if moving_left { &mut s.boundary.left } else { &mut s.boundary.right };
+    if inflow.fluid == Some(FluidBc::Drained) {
+        inflow.fluid = Some(FluidBc::Impermeable);
+    }
+    s
+}
+
+/// Solve F(U) = 0 from `u` (updated in place): straight to the depth, or,
+/// when that fails, through `DEPTH_RAMP`.
+fn solve(snes: &mut NonlinearSolver, sim: &Rc<RefCell<Simulation>>, u: &mut Vector, world: &SimpleCommunicator) -> Result<(SolveReport, usize), Error> {
+    let Some(Frame::Comoving { depth, .. }) = frame(&sim.borrow().disc.scene) else { unreachable!("a steady scene") };
+    let set_depth = |d: f64| {
+        if let Frame::Comoving { depth, .. } = &mut sim.borrow_mut().disc.frame {
+            *depth = d;
+        }
+    };
+    let mut start = u.duplicate()?;
+    start.copy_from(u)?;
+    let report = snes.solve(u)?;
+    if report.converged {
+        return Ok((report, 1));
+    }
+    if world.rank() == 0 {
+        eprintln!(
+            "porocontact: the steady solve straight to u_n = {depth:.4e} m failed ({}, {}); reaching the depth in {} steps",
+            report.snes_reason,
+            report.ksp_reason,
+            DEPTH_RAMP.len()
+        );
+    }
+    u.copy_from(&start)?;
+    let mut last = report;
+    for f in DEPTH_RAMP {
+        set_depth(f * depth);
+        last = snes.solve(u)?;
+        if !last.converged {
+            return Err(format!(
+                "the steady solve failed at u_n = {:.4e} m ({} of the depth): {}, {}{}",
+                f * depth,
+                f,
+                last.snes_reason,
+                last.ksp_reason,
+                last.callback_error.as_ref().map(|e| format!(": {e}")).unwrap_or_default()
+            )
+            .into());
+        }
+    }
+    Ok((last, DEPTH_RAMP.len()))
+}
+
+/// `porocontact run` of a steady scene: the transient run's set-up and
+/// outputs around one nonlinear solve (one history row, one field step in
+/// the indenter's frame, one contact profile, run.json with the steady
+/// state, and the solution as a checkpoint).
+pub fn run(
+    scene: &Scene,
+    out: &std::path::Path,
+    world: &SimpleCommunicator,
+    petsc_version: &str,
+    options: &RunOptions,
+    agreement: Rc<Agreement>,
+) -> Result<RunSummary, Error> {
+    let frame = frame(scene).expect("a steady scene has an indenter and [steady]");
+    let Frame::Comoving { vx, time, .. } = frame else { unreachable!("the comoving frame") };
+    let mut ctx = RunContext::in_frame(scene, out, world, agreement, frame)?;
+    let mut outputs = Outputs::new(&ctx, petsc_version, None)?;
+    let mut steady = Steady::new(scene, None);
+    if let Some(dir) = options.guess {
+        start_from(&mut ctx, dir)?;
+    }
+    let end = (|| -> Result<(End, Forces), Error> {
+        outputs.announce(&mut ctx, None)?;
+        let mut snes = NonlinearSolver::new(petsc::comm_world(), ctx.sim.clone(), &ctx.residual, &ctx.jac)?;
+        ctx.agreement.check(snes.set_from_options().map_err(|e| Shared::error(1, e.to_string())), 0)?;
+        let solved = solve(&mut snes, &ctx.sim, &mut ctx.u, world);
+        let (report, depth_steps) = ctx.agreement.check(solved.as_ref().map(|_| ()).map_err(|e| Shared::error(1, e.to_string())), 0).and(solved)?;
+        let info = StepInfo {
+            step: 1,
+            time,
+            dt: 0.0,
+            newton_iterations: report.iterations,
+            linear_iterations: report.linear_iterations,
+            wall_seconds: ctx.start.elapsed().as_secs_f64(),
+        };
+        let measures = outputs.record(&mut ctx, info, true)?;
+        let contact = measures.contact.as_ref().expect("a steady scene has an indenter");
+        let mut state = steady_state(scene, vx, &report, depth_steps, contact);
+        state["initial_guess"] = options.guess.map_or(serde_json::Value::Null, |d| d.display().to_string().into());
+        steady.state = Some(state);
+        let reversals = slip_reversals(&contact.profile);
+        if ctx.rank == 0 && reversals > 0 {
+            eprintln!("porocontact: the slip of {reversals} contact node(s) runs against the sliding: the steady friction law assumes one slip direction");
+        }
+        let position = Position { stage: 0, stage_steps: 1, targets: Vec::new(), previous_time: None, last_dt: None, previous: None };
+        outputs.checkpoint(&mut ctx, &info, position, &steady, Ok(()))?;
+        Ok((End::Completed, Forces { normal: contact.normal_force, shear: contact.shear_force }))
+    })();
+    let forces = end.as_ref().ok().map(|e| e.1);
+    finish(&ctx, &outputs, (1, time), &steady, end.map(|e| e.0), options).map(|(steps, wall_seconds)| RunSummary {
+        steps,
+        wall_seconds,
+        last_forces: None,
+        steady_forces: forces,
+    })
+}
+
+/// Load the solution of the run in `dir` (its checkpoint, node by node: any
+/// number of ranks) as Newton's initial guess. Refused (exit code 2) when
+/// there is none or it belongs to another mesh.
+fn start_from(ctx: &mut RunContext, dir: &std::path::Path) -> Result<(), Error> {
+    let path = crate::checkpoint::path(dir);
+    // a steady run's state (in the indenter's frame, like this one's)
+    let steady = std::fs::read_to_string(dir.join("run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|r| r["steady_state"]["method"] == "comoving");
+    let read = crate::checkpoint::read(&path).and_then(|(_, values)| {
+        let n = ctx.node_order.len();
+        if !steady {
+            return Err("is not a steady run (run.json has no comoving steady_state): a transient state is in the laboratory's frame".into());
+        }
+        if values.len() != n {
+            return Err(format!("its checkpoint holds {} values, this scene needs {n}: the guess must come from a run on the same mesh", values.len()));
+        }
+        Ok(values)
+    });
+    ctx.agreement.check(read.as_ref().map(|_| ()).map_err(|e| Shared::error(2, format!("--guess {}: {e}", dir.display()))), 0)?;
+    let Ok(values) = read else { unreachable!("the ranks agreed that none failed") };
+    ctx.load_solution(&values)
+}
+
+/// What run.json says of a steady solve.
+fn steady_state(scene: &Scene, vx: f64, report: &SolveReport, depth_steps: usize, contact: &super::measures::ContactMeasures) -> serde_json::Value {
+    let d = scene.material.diffusivity();
+    let a = 0.5 * (contact.a_left + contact.a_right);
+    let velocity = vx.abs();
+    serde_json::json!({
+        "method": "comoving",
+        "velocity": velocity,
+        "F_s": contact.shear_force,
+        "F_n": contact.normal_force,
+        "a_left": contact.a_left,
+        "a_right": contact.a_right,
+        "Vs_a_over_D": velocity * a / d,
+        "Pe_1": velocity * a / (4.0 * d),
+        "snes_iterations": report.iterations,
+        "linear_iterations": report.linear_iterations,
+        "snes_reason": report.snes_reason,
+        "depth_steps": depth_steps,
+        "stabilization": if scene.steady.as_ref().is_some_and(|s| s.supg) { "supg" } else { "none" },
+        "slip_reversals": slip_reversals(&contact.profile),
+    })
+}
+
+/// Contact nodes whose slip relative to the indenter runs against the
+/// sliding, from the contact profile (complete on rank 0).
+///
+/// A surface point streams past the indenter at -ẋ_c (e_ξ + ∂u/∂ξ): along
+/// the deformed surface, whose direction at node k is x_(k+1) - x_(k-1)
+/// (current positions of the neighbouring surface nodes). The steady
+/// friction law assumes that every node in contact slips as -ẋ_c e_ξ does;
+/// a node where the deformed surface folds back would not.
+fn slip_reversals(profile: &str) -> usize {
+    let pts: Vec<(f64, f64, bool)> = profile
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Some((f.first()?.parse().ok()?, f.get(1)?.parse().ok()?, *f.get(6)? == "1"))
+        })
+        .collect();
+    (1..pts.len().saturating_sub(1))
+        .filter(|&k| pts[k].2)
+        // the slip along ξ is -vx dx/dX: against -vx where dx ≤ 0
+        .filter(|&k| pts[k + 1].0 - pts[k - 1].0 <= 0.0)
+        .count()
+}
