@@ -233,7 +233,7 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
         }
     };
     let program = if comoving { Program::Steady { tail: 0.0 } } else { program(c, f, distance)? };
-    let plots = plots(c, f.plots.as_ref(), program)?;
+    let plots = plots(c, f.plots.as_ref(), program, comoving)?;
     if let (true, Some(p)) = (comoving, f.plots.as_ref()) {
         if p.get_ref().iter().any(|n| n == "Fs_vs_us") {
             return c.err("plots", p.span(), "\"Fs_vs_us\" needs method = \"transient\" (the comoving solve has the steady state only)".into());
@@ -302,10 +302,10 @@ fn program(c: &Checker, f: &SweepFile, distance: f64) -> Result<Program, ConfigE
 }
 
 /// The figures to draw: known ones, each for the program it needs.
-fn plots(c: &Checker, given: Option<&Spanned<Vec<String>>>, program: Program) -> Result<Vec<String>, ConfigError> {
+fn plots(c: &Checker, given: Option<&Spanned<Vec<String>>>, program: Program, comoving: bool) -> Result<Vec<String>, ConfigError> {
     let Some(given) = given else {
         return Ok(match program {
-            Program::Steady { tail } if tail == 0.0 => vec!["Fs_vs_Vs".into(), "profiles".into()],
+            Program::Steady { .. } if comoving => vec!["Fs_vs_Vs".into(), "profiles".into()],
             Program::Steady { .. } => vec!["Fs_vs_Vs".into(), "Fs_vs_us".into(), "profiles".into()],
             Program::Relaxation { .. } => vec!["relaxation".into(), "plateau_vs_mu".into()],
         });

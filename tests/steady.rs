@@ -208,3 +208,75 @@ fn a_steady_solve_continues_from_a_nearby_velocity_to_the_same_state() {
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a steady run"));
 }
+
+/// The pore pressure on rings around the contact against Cheng's steady
+/// moving line load (analytic::MovingLineLoads, the paper's eqs. 11-13)
+/// superposed over the computed nodal contact forces: relative L2 error over
+/// the probes of each ring (1.5a, 2.5a, 4a), and the probes' pressures for
+/// the message.
+fn cheng_ring_error(velocity: f64) -> ([f64; 3], String) {
+    let a = 5.6e-3; // the contact half-width at u_n = 3 mm (VERIFICATION.md)
+    let mut probes = Vec::new();
+    for (i, r) in [1.5 * a, 2.5 * a, 4.0 * a].iter().enumerate() {
+        for j in 0..9 {
+            let theta = (-60.0 + 15.0 * j as f64).to_radians();
+            probes.push((format!("r{i}t{j}"), r * theta.sin(), -r * theta.cos()));
+        }
+    }
+    let list: Vec<String> = probes.iter().map(|(n, x, y)| format!("{{ name = \"{n}\", x = {x:e}, y = {y:e} }}")).collect();
+    let s = edit(&config("slide_steady.toml"), "velocity = 0.7e-3", &format!("velocity = {velocity:e}"));
+    let s = edit(&s, "every = 1", &format!("every = 1\nprobes = [{}]", list.join(", ")));
+    let out = run_scene(&format!("steady_cheng_{velocity:e}"), &s, 1, &[]);
+    let row = only_row(&out);
+    // the nodal forces of the contact, downward, at their current x; the
+    // load moves left, so "ahead" is -x
+    let centre_y = 0.03 - 3.0e-3;
+    let profile = std::fs::read_to_string(out.join("contact/step_00001.csv")).unwrap();
+    let loads: Vec<(f64, f64)> = profile
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            let (x, y, lambda) = (v[0], v[1], v[3]);
+            let r = (x * x + (y - centre_y).powi(2)).sqrt();
+            (lambda > 0.0).then_some((-x, -lambda * (y - centre_y) / r))
+        })
+        .collect();
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let m = &run["scene"]["material"];
+    let cheng = porocontact::analytic::MovingLineLoads {
+        loads,
+        velocity,
+        diffusivity: run["derived"]["diffusivity"].as_f64().unwrap(),
+        poisson_ratio: m["poisson_ratio"].as_f64().unwrap(),
+    };
+    let (mut err, mut norm, mut text) = ([0.0; 3], [0.0; 3], String::new());
+    for (k, (name, x, y)) in probes.iter().enumerate() {
+        let (fe, exact) = (row[&format!("p_{name}")], cheng.pressure(-x, -y));
+        err[k / 9] += (fe - exact).powi(2);
+        norm[k / 9] += exact * exact;
+        text.push_str(&format!("{name} ({:.1}, {:.1}) mm: {fe:.2} Pa FE, {exact:.2} Pa Cheng\n", x * 1e3, y * 1e3));
+    }
+    ([0, 1, 2].map(|i| (err[i] / norm[i]).sqrt()), text)
+}
+
+#[test]
+fn the_pore_pressure_around_the_contact_is_chengs_moving_line_load() {
+    // The check (b), at the paper's three regimes (Fig. 5: 0.05,
+    // 0.7 and 100 mm/s), on rings at 1.5a, 2.5a and 4a, 60 degrees either
+    // side of the axis (nearer the surface the drainage layer behind the
+    // contact, sqrt(D x / V) = 0.3 mm at 100 mm/s, is not resolved at R/30).
+    // Measured (R/30; R/60 and a deeper fine box change nothing): 2.0-7.3 %
+    // at 1.5a, 1.9-4.2 % at 2.5a, 2.2-2.9 % at 4a, the FE below Cheng, most
+    // at the slowest velocity and nearest the contact.
+    // What Cheng's solution leaves out: the contact force follows the
+    // circle's normal, so it has horizontal parts, outward pairs of 8 % of
+    // F_n at u_n = 3 mm; in the undrained limit they lower p at 1.5a by
+    // about 2 % (Flamant's tangential load; VERIFICATION.md). Their effect
+    // falls off with the distance; the 3 % holds at 4a.
+    for v in [5.0e-5, 7.0e-4, 1.0e-1] {
+        let (e, text) = cheng_ring_error(v);
+        eprintln!("V_s = {} mm/s: L2 error against Cheng at 1.5a, 2.5a, 4a: {:.4}, {:.4}, {:.4}", v * 1e3, e[0], e[1], e[2]);
+        assert!(e[2] < 0.03 && e[1] < 0.045 && e[0] < 0.08, "V_s = {v}: L2 errors {e:?}\n{text}");
+    }
+}

@@ -42,17 +42,22 @@
 //!   reference paper, `p / G = (a^2 / R^2 - sin^2 theta)^(1/2) / (1 - nu)` at
 //!   `x = R sin theta`.
 //!
+//! * [`MovingLineLoads`]: A.H.-D. Cheng, *Poroelasticity* (Springer 2016), §7.16,
+//!   the steady moving line load, as the reference paper's eqs. 11–13 write it.
+//!
 //! # Files
 //!
 //! `modes` holds what the two consolidation problems share (the decay of a
 //! mode under exact or backward-Euler time stepping, and the summation of
 //! modal series); `terzaghi`, `mandel` and `hertz` hold one problem each.
 
+mod cheng;
 mod hertz;
 mod mandel;
 mod modes;
 mod terzaghi;
 
+pub use cheng::MovingLineLoads;
 pub use hertz::Hertz;
 pub use mandel::{mandel_roots, Mandel};
 pub use modes::Decay;
