@@ -52,6 +52,10 @@ pub struct MeshSpec {
     pub h_min: f64,
     /// Geometric growth ratio of element sizes away from the fine box.
     pub growth: f64,
+    /// The height of the top row of elements, m, when the fine box reaches
+    /// the top surface and the rows grow from there to `h_min` (a surface
+    /// layer: the drainage layer of fast sliding is D/V thin).
+    pub surface_h: Option<f64>,
 }
 
 /// The four sides, in the order used everywhere: left, right, bottom, top.
@@ -116,6 +120,30 @@ pub fn graded_axis(lo: f64, hi: f64, fine_lo: f64, fine_hi: f64, h: f64, growth:
 }
 
 /// Sizes h*r, h*r^2, ... covering `length`, scaled to fit it exactly.
+/// The vertical edges: `graded_axis`, with the surface layer of `surface_h`
+/// in the fine box's top: rows of surface_h, surface_h g, surface_h g², ...
+/// (g = the growth, at least 1.2) up to h_min, then h_min down to the
+/// fine box's bottom (spaced evenly to fit).
+pub fn vertical_axis(spec: &MeshSpec) -> Vec<f64> {
+    let ye = graded_axis(spec.y[0], spec.y[1], spec.fine_y[0], spec.fine_y[1], spec.h_min, spec.growth);
+    let Some(hs) = spec.surface_h.filter(|&hs| hs < spec.h_min) else { return ye };
+    let (lo, top, h) = (spec.fine_y[0], spec.y[1], spec.h_min);
+    let g = spec.growth.max(1.2);
+    let mut layer = vec![top];
+    let mut size = hs;
+    while size < h && *layer.last().unwrap() - size > lo + h {
+        layer.push(layer.last().unwrap() - size);
+        size *= g;
+    }
+    let bottom_of_layer = *layer.last().unwrap();
+    let n = ((bottom_of_layer - lo) / h - 1e-9).ceil().max(1.0) as usize;
+    let hf = (bottom_of_layer - lo) / n as f64;
+    let mut edges: Vec<f64> = ye.into_iter().filter(|&y| y < lo - 1e-12 * h).collect();
+    edges.extend((0..n).map(|k| lo + hf * k as f64));
+    edges.extend(layer.into_iter().rev());
+    edges
+}
+
 fn grow(length: f64, h: f64, r: f64) -> Vec<f64> {
     if length <= 1e-12 * h {
         return Vec::new();
@@ -143,7 +171,7 @@ fn grow(length: f64, h: f64, r: f64) -> Vec<f64> {
 /// The number of elements a mesh specification gives (for validation).
 pub fn cell_count(spec: &MeshSpec) -> usize {
     let nx = graded_axis(spec.x[0], spec.x[1], spec.fine_x[0], spec.fine_x[1], spec.h_min, spec.growth).len() - 1;
-    let ny = graded_axis(spec.y[0], spec.y[1], spec.fine_y[0], spec.fine_y[1], spec.h_min, spec.growth).len() - 1;
+    let ny = vertical_axis(spec).len() - 1;
     nx * ny
 }
 
@@ -164,7 +192,7 @@ pub struct Mesh {
 impl Mesh {
     pub fn new(spec: &MeshSpec) -> Mesh {
         let xe = graded_axis(spec.x[0], spec.x[1], spec.fine_x[0], spec.fine_x[1], spec.h_min, spec.growth);
-        let ye = graded_axis(spec.y[0], spec.y[1], spec.fine_y[0], spec.fine_y[1], spec.h_min, spec.growth);
+        let ye = vertical_axis(spec);
         let order = spec.elements.displacement_order();
         let refine = |e: &[f64]| -> Vec<f64> {
             let mut n = Vec::with_capacity(order * (e.len() - 1) + 1);
@@ -327,6 +355,33 @@ mod tests {
     }
 
     #[test]
+    fn surface_layer_grows_from_the_top_to_the_fine_size() {
+        let spec = MeshSpec {
+            x: [0.0, 1.0],
+            y: [-1.0, 0.0],
+            elements: ElementPair::Q2Q1,
+            fine_x: [0.0, 1.0],
+            fine_y: [-0.1, 0.0],
+            h_min: 0.01,
+            growth: 1.3,
+            surface_h: Some(0.01 / 16.0),
+        };
+        let y = vertical_axis(&spec);
+        let h: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
+        assert_eq!(*y.last().unwrap(), 0.0);
+        assert!((h.last().unwrap() - 0.01 / 16.0).abs() < 1e-15, "top row {}", h.last().unwrap());
+        // rows grow by 1.3 downwards to at most h_min, and the fine box
+        // still ends at -0.1 with rows no larger than h_min
+        let top_rows: Vec<f64> = h.iter().rev().take(11).copied().collect();
+        for w in top_rows.windows(2) {
+            assert!((w[1] / w[0] - 1.3).abs() < 1e-12, "{w:?}");
+        }
+        assert!(y.iter().any(|&v| (v + 0.1).abs() < 1e-12));
+        assert!(h.iter().zip(&y).filter(|(_, &yy)| yy >= -0.1 - 1e-12).all(|(&hh, _)| hh <= 0.01 + 1e-12));
+        assert!(y.windows(2).all(|w| w[1] > w[0]));
+    }
+
+    #[test]
     fn node_owner_element_is_adjacent() {
         let spec = MeshSpec {
             x: [0.0, 1.0],
@@ -336,6 +391,7 @@ mod tests {
             fine_y: [0.0, 1.0],
             h_min: 0.25,
             growth: 1.0,
+            surface_h: None,
         };
         let m = Mesh::new(&spec);
         let mut nodes = Vec::new();

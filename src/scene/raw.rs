@@ -74,6 +74,7 @@ pub struct Mesh {
     pub fine_x: Option<Spanned<Pair>>,
     pub fine_y: Option<Spanned<Pair>>,
     pub growth: Option<N>,
+    pub surface_h: Option<N>,
 }
 
 #[derive(Deserialize)]

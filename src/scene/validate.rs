@@ -149,7 +149,16 @@ impl raw::Mesh {
             None => 1.0,
             Some(v) => c.number("mesh.growth", v, |r| (1.0..=2.0).contains(&r), "in [1, 2]")?,
         };
-        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth };
+        let surface_h = match &self.surface_h {
+            None => None,
+            Some(v) => {
+                if fine_y[1] != y[1] {
+                    return c.err("mesh.surface_h", v.span(), "needs the fine box to reach the top surface (fine_y up to mesh.y's top)".into());
+                }
+                Some(c.number("mesh.surface_h", v, |s| s > 0.0 && s <= h_min, &format!("in (0, h_min = {}] m (the top row's height)", show(h_min)))?)
+            }
+        };
+        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h };
         let cells = crate::mesh::cell_count(&spec);
         if cells > 20_000_000 {
             return c.err("mesh.h_min", self.h_min.span(), format!("gives {cells} elements: at most 20000000 are allowed"));
