@@ -26,15 +26,19 @@ fn only_row(out: &std::path::Path) -> HashMap<String, f64> {
 }
 
 #[test]
-fn a_steady_scene_refuses_time_stages_shear_and_a_missing_indenter_before_writing() {
+fn a_steady_scene_refuses_time_stages_shear_a_missing_indenter_and_bad_keys_before_writing() {
     let base = config("slide_steady.toml");
     let cases = [
         ("time", edit(&base, "[output]", "[[time.stage]]\nuntil = 1.0\nsteps = 2\n\n[output]"), "indenter's frame"),
         ("indenter.shear", edit(&base, "direction = \"left\"", "direction = \"left\"\nshear = [[0.0, 0.0], [1.0, 1.0e-3]]"), "its frame"),
         ("steady.velocity", edit(&base, "velocity = 0.7e-3", "velocity = -0.7e-3"), "> 0"),
+        ("steady", edit(&base, "[indenter]\nradius = 0.03\ndepth = [[0.0, 3.0e-3]]\ndirection = \"left\"\n", ""), "needs an [indenter]"),
+        ("steady.stabilization", edit(&edit(&base, "velocity = 0.7e-3", "velocity = 0.7e-3\nstabilization = \"supg\""), "elements = \"Q2Q1\"", "elements = \"Q1Q1\""), "needs mesh.elements = \"Q2Q1\""),
+        ("mesh.surface_h", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nsurface_h = 2.0e-3"), "in (0, h_min"),
+        ("mesh.surface_h", edit(&edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nsurface_h = 1.0e-4"), "fine_y = [-0.01, 0.0]", "fine_y = [-0.01, -0.002]"), "reach the top surface"),
     ];
     for (key, scene, words) in cases {
-        let dir = workdir(&format!("steady_refused_{}", key.replace('.', "_")));
+        let dir = workdir(&format!("steady_refused_{}_{}", key.replace('.', "_"), words.len()));
         let path = dir.join("scene.toml");
         std::fs::write(&path, scene).unwrap();
         let out = dir.join("out");
