@@ -11,7 +11,9 @@ use crate::solver;
 
 /// `porocontact plan`: what a run would do, without solving.
 pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
-    let disc = Discretization::new(scene.clone(), world.rank() as usize, world.size() as usize);
+    // a steady scene is solved as `comoving_scene` has it (the inflow side)
+    let solved = if scene.steady.is_some() { super::comoving::comoving_scene(scene) } else { scene.clone() };
+    let disc = Discretization::new(solved.clone(), world.rank() as usize, world.size() as usize);
     let (applied, _) = solver::configure(scene)?;
     if world.rank() != 0 {
         return Ok(());
@@ -41,7 +43,7 @@ pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
     println!("  total         {:>10}", u.total);
     println!("boundary:");
     for s in Side::ALL {
-        let b = scene.boundary.side(s);
+        let b = solved.boundary.side(s);
         println!(
             "  {:<7} solid {}{}",
             s.name(),
@@ -49,8 +51,18 @@ pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
             b.fluid.map(|f| format!(", fluid {f:?}")).unwrap_or_default()
         );
     }
+    if let (Some(st), Some(ind)) = (&scene.steady, &scene.indenter) {
+        println!(
+            "steady sliding, solved in the indenter's frame: V_s = {:.6e} m/s to the {}, {}; the side ahead of the indenter carries the inflow condition (eps_v = 0) in place of a drained one",
+            st.velocity,
+            if ind.direction < 0.0 { "left" } else { "right" },
+            if st.supg { "SUPG on the transport term" } else { "plain Galerkin" }
+        );
+    }
     let times = scene.step_times();
-    println!("time steps: {} scheduled up to t = {:.6e} s", times.len(), scene.end_time());
+    if scene.steady.is_none() {
+        println!("time steps: {} scheduled up to t = {:.6e} s", times.len(), scene.end_time());
+    }
     for (i, st) in scene.stages.iter().enumerate() {
         println!(
             "  stage {i}: until {:.6e} s, {}{}",
