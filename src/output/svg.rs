@@ -102,7 +102,11 @@ impl Plot {
         let sx = |x: f64| L + (fx(x) - x0) / (x1 - x0) * (W - L - R);
         let sy = |y: f64| H - B - (fy(y) - y0) / (y1 - y0) * (H - T - B);
         let mut s = String::new();
-        let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="13">"#);
+        // wide enough for the longest legend line (about 7.5 px a character
+        // at this font size), so that no label is cut at the edge
+        let longest = self.series.iter().map(|c| c.label.chars().count()).chain(self.notes.iter().map(|n| n.chars().count())).max().unwrap_or(0);
+        let width = W.max(W - R + 60.0 + 7.5 * longest as f64);
+        let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{H}" font-family="sans-serif" font-size="13">"#);
         let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
         let _ = writeln!(s, r#"<text x="{}" y="24" text-anchor="middle" font-size="15">{}</text>"#, (W - R + L) / 2.0, esc(&self.title));
         // axes box and ticks
