@@ -1,4 +1,4 @@
-//! Steady sliding solved in the indenter's frame (`[steady]`, src/steady.rs):
+//! Steady sliding solved in the indenter's frame (`[steady]`, src/driver/comoving.rs):
 //! the scene's refusals, the exact Jacobian, one rank against two, the
 //! drained and undrained limits, Coulomb friction, and agreement with the
 //! transient solver. Reduced: a 0.6 m x 0.15 m domain with 2 mm elements
@@ -166,7 +166,7 @@ fn a_steady_run_writes_the_files_of_a_transient_run() {
 fn the_inflow_condition_makes_fast_sliding_undrained_on_a_short_domain() {
     // On a domain only 20 R long the part of ε_v that is constant along a
     // streamline is cheap: without the inflow condition (ε_v = 0 where the
-    // material enters, src/steady.rs::comoving_scene) fast sliding was 3 %
+    // material enters, driver::comoving::comoving_scene) fast sliding was 3 %
     // more compliant than the undrained instant. The control: the transient
     // solver's indentation at 1 m/s on the same mesh (3 ms: the gel drains
     // a layer of sqrt(D t) = 0.05 mm, a fortieth of an element).

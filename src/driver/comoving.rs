@@ -14,10 +14,13 @@
 //!                λ_t = μ λ_n against the substrate's slip
 //! ```
 //!
-//! (`poroelastic::convective_matrix`, `contact::steady_slip_ncp`). The
-//! discrete system is the transient one with the rate matrix replaced by the
+//! (`poroelastic::convective_matrix`, with SUPG for Q2/Q1:
+//! `poroelastic::supg_matrix`; `contact::steady_slip_ncp`). The discrete
+//! system is the transient one with the rate matrix replaced by the
 //! transport matrix (`assembly::Frame::Comoving`), solved by PETSc's SNES
-//! with the same options and defaults as the TS's Newton solver.
+//! with the same options and defaults as the TS's Newton solver. The side
+//! where the material enters carries the inflow condition
+//! (`comoving_scene`). `run --guess DIR` starts from another steady state.
 //!
 //! The first solve starts from the undeformed state; if semismooth Newton
 //! does not converge from there, the depth is reached in steps (each solve
