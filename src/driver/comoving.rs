@@ -155,10 +155,8 @@ pub fn run(
         };
         let measures = outputs.record(&mut ctx, info, true)?;
         let contact = measures.contact.as_ref().expect("a steady scene has an indenter");
-        let mut state = steady_state(scene, vx, &report, depth_steps, contact);
-        state["initial_guess"] = options.guess.map_or(serde_json::Value::Null, |d| d.display().to_string().into());
-        steady.state = Some(state);
         let reversals = slip_reversals(&contact.profile);
+        steady.state = Some(steady_state(scene, vx, &report, depth_steps, contact, reversals, options.guess));
         if ctx.rank == 0 && reversals > 0 {
             eprintln!("porocontact: the slip of {reversals} contact node(s) runs against the sliding: the steady friction law assumes one slip direction");
         }
@@ -201,7 +199,15 @@ fn start_from(ctx: &mut RunContext, dir: &std::path::Path) -> Result<(), Error> 
 }
 
 /// What run.json says of a steady solve.
-fn steady_state(scene: &Scene, vx: f64, report: &SolveReport, depth_steps: usize, contact: &super::measures::ContactMeasures) -> serde_json::Value {
+fn steady_state(
+    scene: &Scene,
+    vx: f64,
+    report: &SolveReport,
+    depth_steps: usize,
+    contact: &super::measures::ContactMeasures,
+    reversals: usize,
+    guess: Option<&std::path::Path>,
+) -> serde_json::Value {
     let d = scene.material.diffusivity();
     let a = 0.5 * (contact.a_left + contact.a_right);
     let velocity = vx.abs();
@@ -219,7 +225,8 @@ fn steady_state(scene: &Scene, vx: f64, report: &SolveReport, depth_steps: usize
         "snes_reason": report.snes_reason,
         "depth_steps": depth_steps,
         "stabilization": if scene.steady.as_ref().is_some_and(|s| s.supg) { "supg" } else { "none" },
-        "slip_reversals": slip_reversals(&contact.profile),
+        "slip_reversals": reversals,
+        "initial_guess": guess.map(|d| d.display().to_string()),
     })
 }
 
