@@ -7,9 +7,11 @@
 //! go back with global indices (PETSc communicates entries owned by other
 //! ranks). Eliminated unknowns have index -1 and are dropped by PETSc.
 
+use std::cell::RefCell;
 use std::rc::Rc;
 
 use crate::collective::Agreement;
+use crate::condensation::{bulk_block, ContactCondensation};
 use crate::dofs::{DofMap, NONE};
 use crate::fe::ReferenceElement;
 use crate::mesh::Mesh;
@@ -482,10 +484,14 @@ impl Discretization {
                 jac.extend(a.iter().zip(&m).map(|(x, y)| x + shift * y));
             }
         }
-        // Contact: at each surface node, the force λ_n n + λ_t t on the
-        // substrate (an external force, so R_u -= f), the min-NCP row for
-        // λ_n and the Coulomb row for λ_t. Entries follow the element ones,
-        // in `contact` order, indices `dofs`.
+        self.assemble_contact(time, dt, u, old, residual, jacobian);
+    }
+
+    /// Contact: at each surface node, the force λ_n n + λ_t t on the
+    /// substrate (an external force, so R_u -= f), the min-NCP row for λ_n
+    /// and the Coulomb row for λ_t. Entries are appended (after the element
+    /// ones), in `contact` order, indices `dofs`.
+    pub fn assemble_contact(&self, time: f64, dt: f64, u: &[f64], old: &[f64], mut residual: Option<&mut Vec<f64>>, mut jacobian: Option<&mut Vec<f64>>) {
         if self.circle(time).is_none() || (residual.is_none() && jacobian.is_none()) {
             return;
         }
@@ -498,6 +504,12 @@ impl Discretization {
                 j.extend_from_slice(&jac);
             }
         }
+    }
+
+    /// The number of Jacobian COO entries of this rank's elements (the
+    /// contact entries follow them).
+    pub fn element_jacobian_len(&self) -> usize {
+        self.n_local_elements() * self.n_loc * self.n_loc
     }
 
     /// The transport matrix of element `e` in the pressure row scaling,
@@ -563,6 +575,10 @@ pub struct Simulation {
     /// Test hook (POROCONTACT_INJECT_NAN): put a NaN into this rank's
     /// residual, as a bad value in one rank's assembly would.
     pub inject_nan: bool,
+    /// The contact condensation that solves with this Jacobian, if the run
+    /// uses one: it gets the bulk at a new dt and the contact blocks at
+    /// every Jacobian evaluation.
+    pub condensation: Option<Rc<RefCell<ContactCondensation>>>,
     /// Added to Newton's initial guess (the last solution) at the next step:
     /// the driver's predictor, u_n + (dt/dt_(n-1)) (u_n - u_(n-1)).
     pub guess_increment: Option<Vector>,
@@ -586,6 +602,7 @@ impl Simulation {
         Ok(Simulation {
             agreement,
             inject_nan: false,
+            condensation: None,
             guess_increment: None,
             u_old: Vec::new(),
             schur_pre,
@@ -719,35 +736,69 @@ impl Simulation {
     }
 
     fn jacobian_at(&mut self, t: f64, dt: f64, shift: f64, u: &Vector, jac: &mut Mat) -> Result<(), CallbackError> {
-        if self.linear && self.assembled == Some((dt, shift)) {
+        if self.linear && self.bulk_assembled_at(dt, shift) {
             return Ok(());
         }
         // the element part is linear; only the contact rows need the state
         let ug = if self.linear { Vec::new() } else { self.scatter.gather(u)?.to_vec() };
         let mut vals = std::mem::take(&mut self.jac_buf);
-        self.disc.assemble(
-            t,
-            dt,
-            shift,
-            &ug,
-            &[],
-            &self.u_old,
-            Targets {
-                residual: None,
-                jacobian: Some(&mut vals),
-                reactions: None,
-            },
-        );
+        let bulk_unchanged = self.bulk_assembled_at(dt, shift) && vals.len() >= self.disc.element_jacobian_len();
+        if bulk_unchanged {
+            // the same dt and shift: the element entries of the last
+            // assembly stand, only the contact entries are new
+            vals.truncate(self.disc.element_jacobian_len());
+            self.disc.assemble_contact(t, dt, &ug, &self.u_old, None, Some(&mut vals));
+        } else {
+            self.disc.assemble(
+                t,
+                dt,
+                shift,
+                &ug,
+                &[],
+                &self.u_old,
+                Targets {
+                    residual: None,
+                    jacobian: Some(&mut vals),
+                    reactions: None,
+                },
+            );
+        }
         self.agreement.check(check_finite(&vals, "the Jacobian"), 0)?;
         jac.set_values_coo(&vals)?;
-        if let Some(sp) = self.schur_pre.as_mut() {
-            self.disc.schur_pre_values(dt, &mut vals);
-            sp.set_values_coo(&vals)?;
+        if let Some(c) = &self.condensation {
+            self.condense(&mut c.borrow_mut(), &vals, !bulk_unchanged)?;
+        }
+        if let Some(sp) = self.schur_pre.as_mut().filter(|_| !bulk_unchanged) {
+            let mut pre = Vec::new();
+            self.disc.schur_pre_values(dt, &mut pre);
+            sp.set_values_coo(&pre)?;
         }
         self.jac_buf = vals;
         self.assembled = Some((dt, shift));
         self.jacobian_assemblies += 1;
         Ok(())
+    }
+
+    /// The element part was last assembled for this dt and shift. The
+    /// scheduled steps of a stage differ in their last bits (dt is a
+    /// difference of planned times), which is no change of the matrix.
+    fn bulk_assembled_at(&self, dt: f64, shift: f64) -> bool {
+        self.assembled.is_some_and(|(d, s)| crate::petsc::reuse::same_step(d, dt) && crate::petsc::reuse::same_step(s, shift))
+    }
+
+    /// Hand the condensation this Jacobian: the bulk (the element entries
+    /// and A's part of each contact block) when it changed, and the
+    /// contact blocks.
+    fn condense(&self, c: &mut ContactCondensation, vals: &[f64], new_bulk: bool) -> petsc::Result<()> {
+        let el = self.disc.element_jacobian_len();
+        let n = self.disc.contact.len();
+        let blocks: Vec<f64> = if vals.len() == el { bulk_block().repeat(n) } else { vals[el..].to_vec() };
+        if new_bulk {
+            let mut bulk = vals[..el].to_vec();
+            bulk.extend(bulk_block().repeat(n));
+            c.set_bulk(&bulk)?;
+        }
+        c.set_contact_blocks(&blocks)
     }
 
     /// The comoving frame's (time, reference time): loads at the end of

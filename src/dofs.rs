@@ -233,6 +233,9 @@ impl DofMap {
     }
 
     /// This rank's owned unknowns of each field: (displacement, pressure).
+    /// The contact multipliers (normal and tangential) go with the
+    /// displacement: they constrain it node by node, and PCFIELDSPLIT needs
+    /// every unknown in a split.
     pub fn owned_fields(&self) -> (Vec<i32>, Vec<i32>) {
         let mut u = Vec::new();
         let mut p = Vec::new();
@@ -252,6 +255,7 @@ impl DofMap {
                 u.push(i);
             }
         }
+        u.extend(self.contact_dof.iter().chain(&self.contact_dof_t).copied().filter(|&g| g != NONE && self.owns(g)));
         u.sort_unstable();
         p.sort_unstable();
         (u, p)

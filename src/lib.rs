@@ -33,6 +33,7 @@ pub mod batch;
 pub mod checkpoint;
 pub mod cli;
 pub mod collective;
+pub mod condensation;
 pub mod config;
 pub mod dofs;
 pub mod driver;

@@ -24,6 +24,17 @@ pub struct ProgramOptions {
     /// `-pc_fieldsplit_schur_precondition` is set: the Schur complement is
     /// then not preconditioned by the fixed-stress matrix.
     pub schur_precondition: bool,
+    /// `-porocontact_reuse_factor` (`condensed`, the default; `lagged`;
+    /// `0`, `false` or `no` for the baseline of a new factor of the whole
+    /// Jacobian at every Newton iteration): how a contact step avoids
+    /// refactoring (`crate::condensation`, `petsc::reuse`).
+    pub reuse_factor: ReuseFactor,
+    /// `-porocontact_reuse_max_its` (default 10): a kept factor whose
+    /// solve took more GMRES iterations is rebuilt.
+    pub reuse_max_its: i32,
+    /// `-porocontact_reuse_across_dt` (default off): keep the factor over a
+    /// change of dt too (a relaxation's growing steps).
+    pub reuse_across_dt: bool,
 }
 
 impl ProgramOptions {
@@ -31,10 +42,55 @@ impl ProgramOptions {
     /// scene's options).
     pub fn read() -> petsc::Result<ProgramOptions> {
         Ok(ProgramOptions {
-            predictor: !matches!(Options::get("-porocontact_predictor")?.as_deref(), Some("0" | "false" | "no")),
+            predictor: switch("-porocontact_predictor", true)?,
+            reuse_factor: ReuseFactor::read()?,
+            reuse_max_its: match Options::get("-porocontact_reuse_max_its")? {
+                None => 10,
+                Some(v) => v.trim().parse().ok().filter(|&n: &i32| n >= 1).ok_or_else(|| {
+                    petsc::PetscError::bad_option(format!("-porocontact_reuse_max_its {v}: expected a whole number >= 1"))
+                })?,
+            },
+            reuse_across_dt: switch("-porocontact_reuse_across_dt", false)?,
             pc_type: Options::get("-pc_type")?,
             ts_adapt_type: Options::has("-ts_adapt_type")?,
             schur_precondition: Options::has("-pc_fieldsplit_schur_precondition")?,
         })
     }
+}
+
+/// How a contact step's linear solves reuse a factorization.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReuseFactor {
+    /// A new LU factor of the Jacobian at every Newton iteration.
+    Off,
+    /// The last factor preconditions GMRES while that stays cheap.
+    Lagged,
+    /// One factor of the contact-free bulk per dt; the contact rows through
+    /// a small dense system (exact).
+    Condensed,
+}
+
+impl ReuseFactor {
+    fn read() -> petsc::Result<ReuseFactor> {
+        const NAME: &str = "-porocontact_reuse_factor";
+        Ok(match Options::get(NAME)?.as_deref().map(str::trim) {
+            None | Some("" | "1" | "true" | "yes" | "condensed") => ReuseFactor::Condensed,
+            Some("0" | "false" | "no") => ReuseFactor::Off,
+            Some("lagged") => ReuseFactor::Lagged,
+            Some(other) => {
+                return Err(petsc::PetscError::bad_option(format!(
+                    "{NAME} {other}: expected condensed (the default), lagged, or 0 (a new factorization at every Newton iteration)"
+                )))
+            }
+        })
+    }
+}
+
+/// An on/off option: absent gives `default`; `0`, `false`, `no` turn it off
+/// and anything else (or no value) on.
+fn switch(name: &str, default: bool) -> petsc::Result<bool> {
+    Ok(match Options::get(name)? {
+        None if !Options::has(name)? => default,
+        value => !matches!(value.as_deref(), Some("0" | "false" | "no")),
+    })
 }

@@ -13,8 +13,8 @@
 //! solve (MUMPS LU, with an ordering Debian's MUMPS has: no METIS/SCOTCH).
 
 use crate::assembly::Discretization;
-use crate::options::ProgramOptions;
-use crate::petsc::{self, IndexSet, Mat, NullSpace, Options, Snes, Vector};
+use crate::options::{ProgramOptions, ReuseFactor};
+use crate::petsc::{self, FactorReuse, IndexSet, Mat, NullSpace, Options, Snes, Vector};
 use crate::scene::Scene;
 
 /// MUMPS ordering (ICNTL(7)): 2 = AMF, measured fastest here on these
@@ -25,14 +25,18 @@ pub const MUMPS_ORDERING: &str = "2";
 /// without overriding anything the user set, and read porocontact's own
 /// options (once, between the two). Returns the defaults applied and the
 /// options read.
-pub fn configure(scene: &Scene) -> petsc::Result<(Vec<(String, String)>, ProgramOptions)> {
+/// A bad value of one of porocontact's options is refused input (exit code 2).
+pub fn configure(scene: &Scene) -> Result<(Vec<(String, String)>, ProgramOptions), crate::Error> {
     let mut applied = Vec::new();
     for (name, value) in &scene.solver_options {
         if Options::set_default(name, value)? {
             applied.push((name.clone(), value.clone()));
         }
     }
-    let options = ProgramOptions::read()?;
+    let options = ProgramOptions::read().map_err(|e| match e.code as u32 {
+        petsc::ffi::PETSC_ERR_ARG_WRONG => crate::collective::Shared::error(2, e.message),
+        _ => e.into(),
+    })?;
     apply_defaults(scene, &options, &mut applied)?;
     Ok((applied, options))
 }
@@ -46,7 +50,18 @@ fn apply_defaults(scene: &Scene, options: &ProgramOptions, applied: &mut Vec<(St
         Ok(())
     };
     if options.pc_type.is_none() {
-        default("-ksp_type", "preonly")?;
+        if scene.indenter.is_some() && options.reuse_factor == ReuseFactor::Lagged {
+            // A kept factor preconditions GMRES on the new Jacobian
+            // (`petsc::reuse`): with a fresh factor GMRES takes one
+            // iteration, with a kept one a few. The tolerance keeps the
+            // Newton iterates as exact as the direct solve's, to 1e-9.
+            default("-ksp_type", "gmres")?;
+            default("-ksp_rtol", "1e-9")?;
+            default("-ksp_gmres_restart", "40")?;
+            default("-ksp_max_it", "40")?;
+        } else {
+            default("-ksp_type", "preonly")?;
+        }
         default("-pc_type", "lu")?;
         default("-pc_factor_mat_solver_type", "mumps")?;
     } else {
@@ -61,7 +76,17 @@ fn apply_defaults(scene: &Scene, options: &ProgramOptions, applied: &mut Vec<(St
         default("-pc_fieldsplit_type", "schur")?;
         default("-pc_fieldsplit_schur_fact_type", "lower")?;
         default("-fieldsplit_displacement_ksp_type", "preonly")?;
-        default("-fieldsplit_displacement_pc_type", "gamg")?;
+        if scene.indenter.is_some() {
+            // with contact the displacement split holds the multipliers:
+            // a saddle point (zero diagonal on the active rows), which AMG
+            // cannot smooth; it is factored (MUMPS), and the Schur
+            // complement on the pressure keeps its GAMG V-cycle
+            default("-fieldsplit_displacement_pc_type", "lu")?;
+            default("-fieldsplit_displacement_pc_factor_mat_solver_type", "mumps")?;
+            default("-fieldsplit_displacement_mat_mumps_icntl_7", MUMPS_ORDERING)?;
+        } else {
+            default("-fieldsplit_displacement_pc_type", "gamg")?;
+        }
         default("-fieldsplit_pressure_ksp_type", "preonly")?;
         default("-fieldsplit_pressure_pc_type", "gamg")?;
     }
@@ -84,6 +109,7 @@ fn apply_defaults(scene: &Scene, options: &ProgramOptions, applied: &mut Vec<(St
         default("-snes_type", "ksponly")?;
     }
     default("-mat_mumps_icntl_7", MUMPS_ORDERING)?;
+    default("-bulk_mat_mumps_icntl_7", MUMPS_ORDERING)?;
     default("-snes_linesearch_type", "basic")?;
     default("-ts_type", "beuler")?;
     Ok(())
@@ -132,6 +158,24 @@ fn rigid_body_modes(disc: &Discretization, owned_u: &[i32]) -> petsc::Result<Nul
         modes.push(v);
     }
     NullSpace::from_vectors(comm, modes)
+}
+
+/// The factor-reuse policy of a run, if it has one: a contact scene, the
+/// option on, and a Krylov method preconditioned by a factorization (a kept
+/// factor applied once, with `preonly`, would be a chord method, not Newton).
+pub fn factor_reuse(scene: &Scene, options: &ProgramOptions, snes: &Snes) -> petsc::Result<Option<FactorReuse>> {
+    let ksp = snes.ksp()?;
+    let factored = matches!(ksp.pc()?.type_name()?.as_str(), "lu" | "cholesky");
+    let krylov = ksp.type_name()? != "preonly";
+    Ok((scene.indenter.is_some() && options.reuse_factor == ReuseFactor::Lagged && factored && krylov)
+        .then(|| FactorReuse::new(options.reuse_max_its, options.reuse_across_dt)))
+}
+
+/// Whether a run condenses its contact rows (`crate::condensation`): a
+/// contact scene stepped by TS, the option's default, and no preconditioner
+/// chosen by the user (who then gets exactly what they asked for).
+pub fn condenses_contact(scene: &Scene, options: &ProgramOptions) -> bool {
+    scene.indenter.is_some() && scene.steady.is_none() && options.reuse_factor == ReuseFactor::Condensed && options.pc_type.is_none()
 }
 
 /// Register `displacement` and `pressure` with the PC (a no-op unless the

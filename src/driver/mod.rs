@@ -260,7 +260,8 @@ pub(crate) fn finish(ctx: &RunContext, outputs: &Outputs, last: (usize, f64), st
         Ok(End::Steady) => "completed (steady state reached)",
         Ok(End::Completed) => "completed",
     };
-    let written = if rank == 0 { outputs.run_json.write_with(status, step, wall, steady.state.as_ref()) } else { Ok(()) };
+    let linear = ctx.linear_solver_report();
+    let written = if rank == 0 { outputs.run_json.write_with(status, step, wall, steady.state.as_ref(), linear.as_ref()) } else { Ok(()) };
     ctx.agreement.check(written, 0)?;
     Ok((step, wall))
 }

@@ -13,6 +13,7 @@ use mpi::traits::*;
 use super::{outcome, unknowns, Error, Unknowns};
 use crate::assembly::{Discretization, Frame, Simulation};
 use crate::checkpoint;
+use crate::condensation::ContactCondensation;
 use crate::collective::{Agreement, Shared};
 use crate::options::ProgramOptions;
 use crate::petsc::{self, Mat, Ts, Vector};
@@ -42,6 +43,8 @@ pub struct RunContext<'a> {
     // PETSc objects, in the order they are destroyed (the reverse of their
     // creation); the destructors of the solver are collective
     _fields: solver::Fields,
+    /// The contact condensation's preconditioner context (alive as long as the TS).
+    _shell: Option<petsc::ShellHandle>,
     pub ts: Ts,
     /// The system TS solves, with the discretization (`sim.borrow().disc`).
     pub sim: Rc<RefCell<Simulation>>,
@@ -106,10 +109,23 @@ impl<'a> RunContext<'a> {
             ts.set_from_options()?;
             let s = sim.borrow();
             let fields = solver::register_fields(&ts.snes()?, &s.disc, s.schur_pre.as_ref(), &options)?;
-            Ok((applied, options, fields))
+            let reuse = solver::factor_reuse(scene, &options, &ts.snes()?)?;
+            ts.set_factor_reuse(reuse)?;
+            drop(s);
+            let shell = if frame == Frame::Lab && solver::condenses_contact(scene, &options) {
+                let s = sim.borrow();
+                let (rows, cols) = s.disc.coo_pattern();
+                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u)?));
+                drop(s);
+                sim.borrow_mut().condensation = Some(c.clone());
+                Some(petsc::shell::install(&ts.snes()?.ksp()?.pc()?, "contact condensation", c)?)
+            } else {
+                None
+            };
+            Ok((applied, options, fields, shell))
         })();
         agreement.check(outcome(&configured), 0)?;
-        let Ok((applied, options, fields)) = configured else { unreachable!("the ranks agreed that none failed") };
+        let Ok((applied, options, fields, shell)) = configured else { unreachable!("the ranks agreed that none failed") };
         Ok(RunContext {
             scene,
             out,
@@ -123,6 +139,7 @@ impl<'a> RunContext<'a> {
             options,
             start,
             _fields: fields,
+            _shell: shell,
             ts,
             sim,
             residual,
@@ -167,6 +184,22 @@ impl<'a> RunContext<'a> {
         self.ts.set_up()?;
         self.start = Instant::now().checked_sub(Duration::from_secs_f64(state.wall_seconds)).unwrap_or(self.start);
         Ok(Resume { state, last, previous })
+    }
+
+    /// How the contact steps' linear systems were solved, with counts, for
+    /// run.json (None: a scene without contact, or a steady solve).
+    pub fn linear_solver_report(&self) -> Option<serde_json::Value> {
+        let sim = self.sim.borrow();
+        if let Some(c) = &sim.condensation {
+            let stats = serde_json::to_value(&c.borrow().stats).ok()?;
+            return Some(serde_json::json!({ "method": "condensed", "counts": stats }));
+        }
+        if let Some(r) = self.ts.factor_reuse() {
+            return Some(serde_json::json!({ "method": "lagged", "counts": { "factorizations": r.factorizations, "reuses": r.reuses } }));
+        }
+        (self.scene.indenter.is_some() && self.scene.steady.is_none()).then(|| {
+            serde_json::json!({ "method": if self.options.pc_type.is_some() { "the user's preconditioner" } else { "a factorization at every Newton iteration" } })
+        })
     }
 
     /// Set this rank's entries of the solution from values in node order.

@@ -282,6 +282,9 @@ impl Stepper {
         ctx.u.copy_from(&self.u_prev)?;
         ctx.ts.set_time(self.t_prev)?;
         ctx.ts.clear_failure()?;
+        // the failed solve may have left a factor of a Jacobian far from the
+        // retried step's
+        ctx.ts.invalidate_factor();
         self.cuts += 1;
         self.targets.push(self.t_prev + 0.5 * dt);
         if ctx.rank == 0 {

@@ -24,6 +24,29 @@ pub struct PetscError {
 }
 
 impl PetscError {
+    /// An option of ours with a value PETSc would not know how to read
+    /// (PETSc's code for a wrong argument, and our message).
+    pub fn bad_option(message: String) -> Self {
+        PetscError {
+            code: super::ffi::PETSC_ERR_ARG_WRONG as i32,
+            message,
+            call: "PetscOptionsGetString",
+            file: file!(),
+            line: line!(),
+        }
+    }
+
+    /// A solver of ours in a state it cannot go on from (a failed solve).
+    pub fn bad_state(message: String) -> Self {
+        PetscError {
+            code: super::ffi::PETSC_ERR_NOT_CONVERGED as i32,
+            message,
+            call: "KSPSolve",
+            file: file!(),
+            line: line!(),
+        }
+    }
+
     pub(crate) fn from_code(code: i32, call: &'static str, file: &'static str, line: u32) -> Self {
         let recorded = LAST_MESSAGE.lock().ok().and_then(|mut m| m.take());
         let message = recorded.unwrap_or_else(|| code_text(code));

@@ -17,6 +17,7 @@ use super::error::{call, Result};
 use super::ffi;
 use super::index_set::IndexSet;
 use super::matrix::Mat;
+use super::reuse::FactorReuse;
 use super::vector::Vector;
 
 /// What a callback may fail with (a PETSc call, a NaN, a bad state, ...).
@@ -55,6 +56,9 @@ struct Context {
     system: Rc<RefCell<dyn ImplicitSystem>>,
     /// The message of the last callback failure, for the driver's report.
     error: Option<String>,
+    /// When to keep the LU factor as the preconditioner of the next solve
+    /// (None: PETSc's own behaviour, a new factor for every Jacobian).
+    reuse: Option<FactorReuse>,
 }
 
 pub struct Ts {
@@ -194,6 +198,13 @@ unsafe extern "C" fn ijacobian_trampoline(
     unsafe {
         ffi::TSGetTimeStep(ts, &mut dt);
     }
+    if let Some(policy) = ctx.reuse.as_mut() {
+        // SAFETY: ts is the TS calling us; its SNES and KSP exist during the solve.
+        let code = unsafe { decide_factor_reuse(ts, policy, shift) };
+        if code != 0 {
+            return code;
+        }
+    }
     let u = Vector::borrowed(u);
     let u_t = Vector::borrowed(u_t);
     let mut jac = Mat::borrowed(jac);
@@ -203,6 +214,34 @@ unsafe extern "C" fn ijacobian_trampoline(
             .jacobian(t, dt, &u, &u_t, shift, &mut jac)
     }));
     report(ctx, result, "jacobian")
+}
+
+/// Ask the policy whether the next linear solve keeps the last factor, from
+/// the outcome of the last solve, and tell the SNES.
+///
+/// # Safety
+/// `ts` must be a live TS whose SNES has a KSP.
+unsafe fn decide_factor_reuse(ts: ffi::TS, policy: &mut FactorReuse, shift: f64) -> ffi::PetscErrorCode {
+    let mut snes: ffi::SNES = std::ptr::null_mut();
+    let mut ksp: ffi::KSP = std::ptr::null_mut();
+    let (mut its, mut reason) = (0, 0);
+    // SAFETY: the caller's contract; plain getters and one setter.
+    unsafe {
+        for code in [
+            ffi::TSGetSNES(ts, &mut snes),
+            ffi::SNESGetKSP(snes, &mut ksp),
+            ffi::KSPGetIterationNumber(ksp, &mut its),
+            ffi::KSPGetConvergedReason(ksp, &mut reason),
+        ] {
+            if code != 0 {
+                return code;
+            }
+        }
+        let keep = policy.keep_factor(shift, its, reason);
+        // SNESComputeJacobian sets the KSP's reuse flag from the lag after
+        // this callback returns: -1 keeps the factor, -2 rebuilds it once
+        ffi::SNESSetLagPreconditioner(snes, if keep { -1 } else { -2 })
+    }
 }
 
 unsafe extern "C" fn guess_trampoline(_snes: ffi::SNES, x: ffi::Vec, ctx: *mut c_void) -> ffi::PetscErrorCode {
@@ -280,6 +319,7 @@ impl Ts {
             ctx: Box::new(Context {
                 system,
                 error: None,
+                reuse: None,
             }),
         };
         // The context lives in a Box that the Ts keeps: its address is stable
@@ -357,6 +397,31 @@ impl Ts {
         let mut n = 0;
         call!(TSGetStepRejections(self.raw, &mut n))?;
         Ok(n as usize)
+    }
+
+    /// Keep the LU factor over Newton iterations and steps by `policy`
+    /// (a kept factor preconditions a Krylov solve of the new Jacobian). A
+    /// Krylov solve that fails with a kept factor must not fail the Newton
+    /// solve: the next iteration rebuilds the factor, so linear failures are
+    /// tolerated by SNES (a failed solve with a fresh factor still ends the
+    /// Newton solve through its own tests: divergence or the iteration cap).
+    pub fn set_factor_reuse(&mut self, policy: Option<FactorReuse>) -> Result<()> {
+        let on = policy.is_some();
+        self.ctx.reuse = policy;
+        let snes = self.snes()?;
+        call!(SNESSetMaxLinearSolveFailures(snes.raw, if on { 1000 } else { 1 }))
+    }
+
+    /// The factorizations and reuses decided so far (None: no reuse policy).
+    pub fn factor_reuse(&self) -> Option<&FactorReuse> {
+        self.ctx.reuse.as_ref()
+    }
+
+    /// Drop the kept factor (after a failed step).
+    pub fn invalidate_factor(&mut self) {
+        if let Some(r) = self.ctx.reuse.as_mut() {
+            r.invalidate();
+        }
     }
 
     pub fn set_max_snes_failures(&mut self, n: i32) -> Result<()> {
@@ -494,6 +559,12 @@ impl Ksp<'_> {
         Ok(r)
     }
 
+    pub fn type_name(&self) -> Result<String> {
+        let mut name: ffi::KSPType = std::ptr::null();
+        call!(KSPGetType(self.raw, &mut name))?;
+        Ok(c_name(name))
+    }
+
     pub fn pc(&self) -> Result<Pc<'_>> {
         let mut raw: ffi::PC = std::ptr::null_mut();
         call!(KSPGetPC(self.raw, &mut raw))?;
@@ -506,7 +577,7 @@ impl Ksp<'_> {
 
 /// The KSP's preconditioner.
 pub struct Pc<'a> {
-    raw: ffi::PC,
+    pub(super) raw: ffi::PC,
     _ksp: PhantomData<&'a ()>,
 }
 

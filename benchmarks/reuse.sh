@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Benchmarks of the contact steps' linear solves for BENCHMARKS.md (issue 11):
+# the default condensation onto one factorization of the bulk per dt
+# (-porocontact_reuse_factor condensed), the lagged factor with GMRES
+# (lagged), and the baseline of a new factorization at every Newton
+# iteration (0), measured in one run, on 1 and 2 ranks:
+# - configs/slide.toml (u_n = 3 mm, V_s = 0.7 mm/s, 30 mm of sliding in 60
+#   steps) at R/30 and at the paper's R/120;
+# - configs/relax.toml (a geometric relaxation stage: a new dt every step);
+# - the Fig. 8 relaxation sweep (18 runs, configs/sweep_fig8.toml), the
+#   baseline through PETSC_OPTIONS.
+# Prints Markdown tables; each result must equal the baseline's to 1e-6.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/env.sh
+cargo build --release --quiet
+bin=$PWD/target/release/porocontact
+work=$(mktemp -d)
+sed 's/h_min = 1.0e-3/h_min = 2.5e-4/' configs/slide.toml > "$work/slide_r120.toml"
+row() { # label ranks scene [options]
+  local label=$1 ranks=$2 scene=$3; shift 3
+  local out="$work/out_$RANDOM"
+  local launch=()
+  [ "$ranks" -gt 1 ] && launch=(mpirun -n "$ranks")
+  OPENBLAS_NUM_THREADS=1 "${launch[@]}" "$bin" run "$scene" --out "$out" --quiet "$@" >/dev/null 2>&1
+  python3 - "$label" "$ranks" "$out" <<'PY'
+import csv, json, sys
+label, ranks, out = sys.argv[1:]
+run = json.load(open(out + "/run.json"))
+h = list(csv.DictReader(open(out + "/history.csv")))
+newton = sum(int(float(r["newton_iterations"])) for r in h)
+c = run.get("contact_linear_solver") or {}
+counts = c.get("counts", {})
+fact = counts.get("bulk_factorizations", counts.get("factorizations", newton if c.get("method", "").startswith("a factorization") else "?"))
+if float(h[-1]["u_s"]) > 0 and float(h[-1]["time"]) < 100:
+    tail = [r for r in h if float(r["u_s"]) > float(h[-1]["u_s"]) - 0.008 - 1e-12]
+    key = f"F_s = {sum(float(r['F_s']) for r in tail) / len(tail):.9f}"
+else:
+    key = f"F_s(end) = {float(h[-1]['F_s']):.9e}, F_n(end) = {float(h[-1]['F_n']):.9f}"
+print(f"| {label} | {ranks} | {run['unknowns']['total']} | {newton} | {fact} | {counts.get('column_solves', '')} | {run['wall_seconds']:.1f} | {key} |")
+PY
+}
+echo "| case | ranks | unknowns | Newton iterations | factorizations | column solves | wall (s) | result (N/m) |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
+for r in 1 2; do
+  row "slide R/30, condensed (default)" $r configs/slide.toml
+  row "slide R/30, lagged" $r configs/slide.toml -porocontact_reuse_factor lagged
+  row "slide R/30, baseline (0)" $r configs/slide.toml -porocontact_reuse_factor 0
+done
+for r in 1 2; do
+  row "slide R/120, condensed (default)" $r "$work/slide_r120.toml"
+  row "slide R/120, baseline (0)" $r "$work/slide_r120.toml" -porocontact_reuse_factor 0
+done
+row "relax R/30, condensed (default)" 1 configs/relax.toml
+row "relax R/30, lagged over dt changes" 1 configs/relax.toml -porocontact_reuse_factor lagged -porocontact_reuse_across_dt
+row "relax R/30, baseline (0)" 1 configs/relax.toml -porocontact_reuse_factor 0
+echo
+for mode in condensed 0; do
+  start=$(date +%s.%N)
+  PETSC_OPTIONS="-porocontact_reuse_factor $mode" OPENBLAS_NUM_THREADS=1 "$bin" sweep configs/sweep_fig8.toml --out "$work/fig8_$mode" --force >/dev/null 2>&1
+  echo "Fig. 8 sweep (18 runs at R/30, 2 at a time), -porocontact_reuse_factor $mode: $(python3 -c "print(f'{$(date +%s.%N) - $start:.0f}')") s"
+done
+python3 - "$work/fig8_condensed/sweep.csv" "$work/fig8_0/sweep.csv" <<'PY'
+import csv, sys
+a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:])
+def num(v):
+    try:
+        return float(v)
+    except ValueError:
+        return None
+worst = (0.0, "")
+for k in a[0]:
+    if k.startswith("wall") or num(a[0][k]) is None:
+        continue
+    scale = max(abs(num(y[k])) for y in b) or 1.0
+    for x, y in zip(a, b):
+        worst = max(worst, (abs(num(x[k]) - num(y[k])) / scale, k))
+print(f"Fig. 8 sweep.csv, condensed against the baseline: largest difference {worst[0]:.1e} of the column's largest value ({worst[1]})")
+PY
+rm -rf "$work"

@@ -1,0 +1,322 @@
+//! The exact Newton solve of a contact step on one factorization of the
+//! contact-free bulk: the contact rows enter through a small dense system.
+//!
+//! Within a stage of constant dt the bulk (u, p) block of the Jacobian does
+//! not change; only each contact node's 4 x 4 block over [u_x, u_y, λ_n,
+//! λ_t] does (its gap row, force columns, curvature, friction row). Write
+//! the Jacobian as J = A + P E Pᵀ, with A the bulk plus the identity on
+//! every multiplier row (a node out of contact), P the unknowns of the
+//! nodes whose block differs from that, and E the differences. Then
+//! (Woodbury, with S = Pᵀ A⁻¹ P)
+//!
+//!   y = A⁻¹ r,  (I + E S) z = E Pᵀ y,  x = A⁻¹ (r - P z)
+//!
+//! solves J x = r exactly: two solves with A's factor and one dense solve
+//! of the size of the contact set, instead of a factorization of J. A node
+//! that is out of contact with λ = 0 has the identity row, and only its
+//! force column differs from A: its λ is r_λ, and that column is moved to
+//! the right-hand side before the solves, so it never enters P.
+//!
+//! S needs A⁻¹ at the displacement unknowns of the contact nodes: one solve
+//! per unknown, when a node first enters the contact set after A was
+//! factored (A changes only with dt; the solves for the nodes entering
+//! together are done in one multi-right-hand-side pass).
+//!
+//! Every rank builds the same small system from the gathered blocks and the
+//! gathered columns; the vectors stay distributed.
+
+use std::collections::HashMap;
+
+use nalgebra::DMatrix;
+
+use crate::dofs::{DofMap, NONE};
+use crate::petsc::{self, CallbackError, DenseMat, DirectSolver, Mat, Scatter, ShellPreconditioner, Vector};
+
+/// Entries of one contact node's Jacobian block (row-major, [u_x, u_y, λ_n, λ_t]).
+pub const BLOCK: usize = 16;
+
+/// A's part of a contact node's block: nothing on the displacement rows,
+/// the identity on the multiplier rows.
+pub fn bulk_block() -> [f64; BLOCK] {
+    let mut t = [0.0; BLOCK];
+    t[2 * 4 + 2] = 1.0;
+    t[3 * 4 + 3] = 1.0;
+    t
+}
+
+/// Counts for run.json and the benchmarks.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct CondensationStats {
+    /// Factorizations of the bulk matrix (one per dt).
+    pub bulk_factorizations: usize,
+    /// Solves with its factor for the columns of S.
+    pub column_solves: usize,
+    /// Preconditioner applications (two solves each).
+    pub applications: usize,
+    /// The largest contact set condensed (unknowns).
+    pub largest_contact_set: usize,
+}
+
+pub struct ContactCondensation {
+    /// Every contact node's unknowns, in the order of the gathered blocks
+    /// (rank by rank, each rank's in node order).
+    nodes: Vec<[i32; 4]>,
+    /// This rank's nodes in `nodes`, and its first owned unknown.
+    owned_nodes: std::ops::Range<usize>,
+    lo: usize,
+    /// The contact nodes' unknowns, gathered from a system vector to every rank.
+    gather_pos: HashMap<i32, usize>,
+    scatter: Scatter,
+    /// This rank's blocks (distributed), and their scatter to every rank.
+    blocks_owned: Vector,
+    blocks_scatter: Scatter,
+    /// Row of each contact displacement unknown in a column of A⁻¹.
+    column_row: HashMap<i32, usize>,
+    /// A⁻¹ e_j at the contact displacement unknowns, for the j solved so far.
+    columns: HashMap<i32, Vec<f64>>,
+    bulk: Mat,
+    solver: DirectSolver,
+    /// The linearization being applied.
+    blocks: Vec<[f64; BLOCK]>,
+    sigma: Vec<i32>,
+    e_sigma: DMatrix<f64>,
+    /// Each condensed node's (first position, count) in `sigma`.
+    node_spans: Vec<(usize, usize)>,
+    lu: Option<nalgebra::linalg::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+    decoupled_owned: Vec<usize>,
+    work: Vector,
+    y: Vector,
+    pub stats: CondensationStats,
+}
+
+impl ContactCondensation {
+    /// For the Jacobian's COO pattern (`rows`, `cols`: the bulk matrix has
+    /// the same) and the dof map; `template` has the system's layout.
+    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector) -> petsc::Result<ContactCondensation> {
+        let comm = petsc::comm_world();
+        let owner = |g: i32| dofs.rank_start.partition_point(|&s| s <= g as usize) - 1;
+        let mut nodes = Vec::new();
+        let mut owned_nodes = 0..0;
+        for rank in 0..dofs.size {
+            let first = nodes.len();
+            for (n, &g) in dofs.contact_dof.iter().enumerate() {
+                if g != NONE && owner(g) == rank {
+                    let d = [dofs.node_dofs[n][0], dofs.node_dofs[n][1], g, dofs.contact_dof_t[n]];
+                    // the kernel's block rows are all this rank's (node-wise numbering)
+                    assert!(d.iter().all(|&x| x == NONE || owner(x) == rank), "a contact node's unknowns on two ranks");
+                    nodes.push(d);
+                }
+            }
+            if rank == dofs.rank {
+                owned_nodes = first..nodes.len();
+            }
+        }
+        let gathered: Vec<i32> = nodes.iter().flatten().copied().filter(|&g| g != NONE).collect();
+        let gather_pos = gathered.iter().enumerate().map(|(i, &g)| (g, i)).collect();
+        let column_row = nodes.iter().flat_map(|d| [d[0], d[1]]).filter(|&g| g != NONE).enumerate().map(|(i, g)| (g, i)).collect();
+        let blocks_owned = Vector::new_mpi(comm, owned_nodes.len() * BLOCK)?;
+        let all: Vec<i32> = (0..(nodes.len() * BLOCK) as i32).collect();
+        let blocks_scatter = Scatter::new(&blocks_owned, &all)?;
+        let bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
+        let solver = DirectSolver::new(comm, &bulk, "bulk_")?;
+        Ok(ContactCondensation {
+            lo: dofs.rank_start[dofs.rank],
+            scatter: Scatter::new(template, &gathered)?,
+            gather_pos,
+            blocks_owned,
+            blocks_scatter,
+            column_row,
+            columns: HashMap::new(),
+            bulk,
+            solver,
+            blocks: Vec::new(),
+            sigma: Vec::new(),
+            e_sigma: DMatrix::zeros(0, 0),
+            node_spans: Vec::new(),
+            lu: None,
+            decoupled_owned: Vec::new(),
+            work: template.duplicate()?,
+            y: template.duplicate()?,
+            stats: CondensationStats::default(),
+            nodes,
+            owned_nodes,
+        })
+    }
+
+    /// A new bulk (a new dt): `values` in the COO order, with the contact
+    /// blocks already replaced by `bulk_block`. Forgets the columns.
+    pub fn set_bulk(&mut self, values: &[f64]) -> petsc::Result<()> {
+        self.bulk.set_values_coo(values)?;
+        self.columns.clear();
+        self.stats.bulk_factorizations += 1;
+        Ok(())
+    }
+
+    /// The Jacobian's contact blocks of this rank's nodes (in `contact`
+    /// order, BLOCK each): gather every rank's, classify the nodes, get the
+    /// missing columns and factor the small system. Collective.
+    pub fn set_contact_blocks(&mut self, owned: &[f64]) -> petsc::Result<()> {
+        assert_eq!(owned.len(), self.owned_nodes.len() * BLOCK);
+        {
+            let mut w = self.blocks_owned.write()?;
+            w.copy_from_slice(owned);
+        }
+        let all = self.blocks_scatter.gather(&self.blocks_owned)?;
+        self.blocks = all.chunks(BLOCK).map(|c| c.try_into().unwrap()).collect();
+        drop(all);
+        self.classify();
+        let missing: Vec<i32> = self.sigma.iter().copied().filter(|g| self.column_row.contains_key(g) && !self.columns.contains_key(g)).collect();
+        self.solve_columns(&missing)?;
+        self.factor_small_system();
+        Ok(())
+    }
+
+    /// Split the nodes into the condensed set (`sigma`, `e_sigma`) and the
+    /// ones whose block is A's but for the force column (`decoupled_owned`).
+    fn classify(&mut self) {
+        let t = bulk_block();
+        let mut sigma = Vec::new();
+        let mut entries = Vec::new(); // (node, dof slots, first position in sigma)
+        self.decoupled_owned.clear();
+        for (k, (d, b)) in self.nodes.iter().zip(&self.blocks).enumerate() {
+            let present = |i: usize| d[i] != NONE;
+            let e = |i: usize, j: usize| b[i * 4 + j] - t[i * 4 + j];
+            let multiplier_rows_as_a = (2..4).filter(|&i| present(i)).all(|i| (0..4).filter(|&j| present(j)).all(|j| e(i, j) == 0.0));
+            let no_curvature = (0..2).all(|i| (0..2).all(|j| !present(i) || !present(j) || e(i, j) == 0.0));
+            if multiplier_rows_as_a && no_curvature {
+                if self.owned_nodes.contains(&k) {
+                    self.decoupled_owned.push(k);
+                }
+                continue;
+            }
+            let slots: Vec<usize> = (0..4).filter(|&i| present(i)).collect();
+            entries.push((k, slots.clone(), sigma.len()));
+            sigma.extend(slots.iter().map(|&i| d[i]));
+        }
+        let m = sigma.len();
+        let mut e_sigma = DMatrix::zeros(m, m);
+        for (k, slots, first) in &entries {
+            let b = &self.blocks[*k];
+            for (a, &i) in slots.iter().enumerate() {
+                for (c, &j) in slots.iter().enumerate() {
+                    e_sigma[(first + a, first + c)] = b[i * 4 + j] - t[i * 4 + j];
+                }
+            }
+        }
+        self.stats.largest_contact_set = self.stats.largest_contact_set.max(m);
+        self.node_spans = entries.iter().map(|(_, slots, first)| (*first, slots.len())).collect();
+        self.sigma = sigma;
+        self.e_sigma = e_sigma;
+    }
+
+    /// A⁻¹ e_j at the contact displacement unknowns, for each j in `missing`
+    /// (the same list on every rank), in blocks of right-hand sides.
+    fn solve_columns(&mut self, missing: &[i32]) -> petsc::Result<()> {
+        const BLOCK_RHS: usize = 64;
+        let n_local = self.work.local_size()?;
+        let comm = petsc::comm_world();
+        for chunk in missing.chunks(BLOCK_RHS) {
+            let mut b = DenseMat::new(comm, n_local, chunk.len())?;
+            let lo = self.lo;
+            b.with_values(|v| {
+                v.fill(0.0);
+                for (c, &g) in chunk.iter().enumerate() {
+                    let g = g as usize;
+                    if (lo..lo + n_local).contains(&g) {
+                        v[c * n_local + g - lo] = 1.0;
+                    }
+                }
+            })?;
+            let mut x = DenseMat::new(comm, n_local, chunk.len())?;
+            self.solver.solve_many(&b, &mut x)?;
+            self.stats.column_solves += chunk.len();
+            for (c, &g) in chunk.iter().enumerate() {
+                x.with_values(|v| -> petsc::Result<()> {
+                    let mut w = self.work.write()?;
+                    w.copy_from_slice(&v[c * n_local..(c + 1) * n_local]);
+                    Ok(())
+                })??;
+                let at = self.scatter.gather(&self.work)?;
+                let mut column = vec![0.0; self.column_row.len()];
+                for (&dof, &row) in &self.column_row {
+                    column[row] = at[self.gather_pos[&dof]];
+                }
+                self.columns.insert(g, column);
+            }
+        }
+        Ok(())
+    }
+
+    /// M = I + E S over the condensed unknowns, factored.
+    fn factor_small_system(&mut self) {
+        let m = self.sigma.len();
+        let mut s = DMatrix::zeros(m, m);
+        for (b, gb) in self.sigma.iter().enumerate() {
+            match self.columns.get(gb) {
+                Some(col) => {
+                    for (a, ga) in self.sigma.iter().enumerate() {
+                        if let Some(&row) = self.column_row.get(ga) {
+                            s[(a, b)] = col[row];
+                        }
+                    }
+                }
+                // a multiplier: A is the identity there
+                None => s[(b, b)] = 1.0,
+            }
+        }
+        // E is block diagonal (one block per node, at most 4 x 4): E S row
+        // by row from the block's few entries, O(m²) rather than O(m³)
+        let mut mm = DMatrix::identity(m, m);
+        for (first, len) in &self.node_spans {
+            for a in *first..first + len {
+                for c in *first..first + len {
+                    let e = self.e_sigma[(a, c)];
+                    if e != 0.0 {
+                        for b in 0..m {
+                            mm[(a, b)] += e * s[(c, b)];
+                        }
+                    }
+                }
+            }
+        }
+        self.lu = Some(mm.lu());
+    }
+}
+
+impl ShellPreconditioner for ContactCondensation {
+    fn apply(&mut self, r: &Vector, x: &mut Vector) -> Result<(), CallbackError> {
+        self.stats.applications += 1;
+        self.work.copy_from(r)?;
+        {
+            // the decoupled nodes' λ is r_λ: move their force columns over
+            let rr = r.read()?;
+            let mut w = self.work.write()?;
+            let local = |g: i32| g as usize - self.lo;
+            for &k in &self.decoupled_owned {
+                let (d, b) = (&self.nodes[k], &self.blocks[k]);
+                for i in (0..2).filter(|&i| d[i] != NONE) {
+                    for j in (2..4).filter(|&j| d[j] != NONE) {
+                        w[local(d[i])] -= b[i * 4 + j] * rr[local(d[j])];
+                    }
+                }
+            }
+        }
+        self.solver.solve(&self.work, &mut self.y)?;
+        if !self.sigma.is_empty() {
+            let at = self.scatter.gather(&self.y)?;
+            let ys = nalgebra::DVector::from_iterator(self.sigma.len(), self.sigma.iter().map(|g| at[self.gather_pos[g]]));
+            drop(at);
+            let rhs = &self.e_sigma * ys;
+            let z = self.lu.as_ref().expect("factored with the blocks").solve(&rhs).ok_or("the condensed contact system is singular")?;
+            let (lo, hi) = x.ownership_range()?;
+            let mut w = self.work.write()?;
+            for (a, &g) in self.sigma.iter().enumerate() {
+                if (lo..hi).contains(&(g as usize)) {
+                    w[g as usize - lo] -= z[a];
+                }
+            }
+        }
+        self.solver.solve(&self.work, x)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,125 @@
+//! A standalone direct solver (a KSP of its own, `preonly` + LU by MUMPS
+//! unless its options say otherwise) for a matrix that is factored once and
+//! solved with many times: the contact-free bulk Jacobian of the contact
+//! condensation (`crate::condensation`).
+//!
+//! It has its own options prefix, so that the main solver's `-ksp_type` or
+//! `-pc_type` do not reach it, and the user can still tune it
+//! (`-bulk_pc_factor_mat_solver_type`, `-bulk_mat_mumps_icntl_7`, ...).
+
+use std::ffi::CString;
+
+use super::error::{call, Result};
+use super::ffi;
+use super::matrix::Mat;
+use super::vector::Vector;
+
+pub struct DirectSolver {
+    raw: ffi::KSP,
+    /// Solves done (each right-hand side counts once).
+    pub solves: usize,
+}
+
+impl DirectSolver {
+    /// A solver for `op` on `comm`, configured from the options with
+    /// `prefix` (defaults: preonly, LU, MUMPS).
+    pub fn new(comm: ffi::MPI_Comm, op: &Mat, prefix: &str) -> Result<DirectSolver> {
+        let mut raw: ffi::KSP = std::ptr::null_mut();
+        call!(KSPCreate(comm, &mut raw))?;
+        let solver = DirectSolver { raw, solves: 0 };
+        let p = CString::new(prefix).unwrap_or_default();
+        call!(KSPSetOptionsPrefix(solver.raw, p.as_ptr()))?;
+        call!(KSPSetOperators(solver.raw, op.raw, op.raw))?;
+        let preonly = CString::new("preonly").unwrap();
+        call!(KSPSetType(solver.raw, preonly.as_ptr()))?;
+        let mut pc: ffi::PC = std::ptr::null_mut();
+        call!(KSPGetPC(solver.raw, &mut pc))?;
+        let lu = CString::new("lu").unwrap();
+        call!(PCSetType(pc, lu.as_ptr()))?;
+        let mumps = CString::new("mumps").unwrap();
+        call!(PCFactorSetMatSolverType(pc, mumps.as_ptr()))?;
+        call!(KSPSetFromOptions(solver.raw))?;
+        Ok(solver)
+    }
+
+    /// x = A^-1 b (factoring A first if its values changed since the last
+    /// factorization). A failed solve (a singular A) is an error.
+    pub fn solve(&mut self, b: &Vector, x: &mut Vector) -> Result<()> {
+        call!(KSPSolve(self.raw, b.raw, x.raw))?;
+        self.solves += 1;
+        let mut reason = 0;
+        call!(KSPGetConvergedReason(self.raw, &mut reason))?;
+        if reason < 0 {
+            return Err(super::PetscError::bad_state(format!(
+                "the bulk matrix's direct solve failed ({})",
+                super::ts::ksp_reason_name(reason)
+            )));
+        }
+        Ok(())
+    }
+
+    /// X = A^-1 B for the columns of the dense `b` (one factorization pass
+    /// over many right-hand sides: the factor is read once per block).
+    pub fn solve_many(&mut self, b: &DenseMat, x: &mut DenseMat) -> Result<()> {
+        call!(KSPMatSolve(self.raw, b.raw, x.raw))?;
+        self.solves += b.columns;
+        Ok(())
+    }
+}
+
+impl Drop for DirectSolver {
+    fn drop(&mut self) {
+        // SAFETY: we own the KSP.
+        unsafe {
+            ffi::KSPDestroy(&mut self.raw);
+        }
+    }
+}
+
+/// A distributed dense matrix with the row layout of the system's vectors
+/// (right-hand sides and solutions of `DirectSolver::solve_many`).
+pub struct DenseMat {
+    raw: ffi::Mat,
+    rows_local: usize,
+    columns: usize,
+}
+
+impl DenseMat {
+    pub fn new(comm: ffi::MPI_Comm, rows_local: usize, columns: usize) -> Result<DenseMat> {
+        let mut raw: ffi::Mat = std::ptr::null_mut();
+        call!(MatCreateDense(
+            comm,
+            rows_local as ffi::PetscInt,
+            ffi::PETSC_DECIDE as ffi::PetscInt,
+            ffi::PETSC_DETERMINE as ffi::PetscInt,
+            columns as ffi::PetscInt,
+            std::ptr::null_mut(),
+            &mut raw
+        ))?;
+        Ok(DenseMat { raw, rows_local, columns })
+    }
+
+    /// Run `f` on this rank's block, column-major (rows_local x columns).
+    pub fn with_values<T>(&mut self, f: impl FnOnce(&mut [f64]) -> T) -> Result<T> {
+        let mut ptr: *mut f64 = std::ptr::null_mut();
+        call!(MatDenseGetArray(self.raw, &mut ptr))?;
+        // SAFETY: PETSc hands out the local column-major block of
+        // rows_local x columns values until the restore below (a dense
+        // matrix made by MatCreateDense has leading dimension rows_local).
+        let values = unsafe { std::slice::from_raw_parts_mut(ptr, self.rows_local * self.columns) };
+        let out = f(values);
+        call!(MatDenseRestoreArray(self.raw, &mut ptr))?;
+        call!(MatAssemblyBegin(self.raw, ffi::MAT_FINAL_ASSEMBLY))?;
+        call!(MatAssemblyEnd(self.raw, ffi::MAT_FINAL_ASSEMBLY))?;
+        Ok(out)
+    }
+}
+
+impl Drop for DenseMat {
+    fn drop(&mut self) {
+        // SAFETY: we own the matrix.
+        unsafe {
+            ffi::MatDestroy(&mut self.raw);
+        }
+    }
+}

@@ -1,0 +1,114 @@
+//! How a contact step's linear systems are solved (`-porocontact_reuse_factor`):
+//! the condensation onto one factorization of the bulk per dt (the
+//! default), the lagged factor with GMRES, and the baseline of a new
+//! factorization at every Newton iteration must give the same run, on one
+//! rank and on two. The baseline is PETSc's own direct solve of the whole
+//! Jacobian, which shares nothing with the condensation but the Jacobian.
+
+mod common;
+use common::*;
+
+use std::path::Path;
+
+/// configs/slide.toml on the small domain and a 2 mm mesh: indent 3 mm,
+/// then slide 10 mm at 0.7 mm/s in 20 steps, with Coulomb friction `mu`.
+fn small_slide(mu: f64) -> String {
+    let s = small_indent_mesh(&config("slide.toml"));
+    let s = edit(&s, "fine_x = [-0.045, 0.012]", "fine_x = [-0.025, 0.012]");
+    let s = edit(&s, "shear = [[0.0, 0.0], [0.3, 0.0], [43.157, 0.03]]", "shear = [[0.0, 0.0], [0.3, 0.0], [14.586, 0.01]]");
+    let s = edit(&s, "direction = \"left\"", &format!("direction = \"left\"\nfriction = {mu}"));
+    edit(&s, "until = 43.157\nsteps = 60", "until = 14.586\nsteps = 20")
+}
+
+fn run_json(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap()
+}
+
+/// The largest difference of F_s and F_n over the whole history, relative
+/// to the largest |F_n| (F_s passes through zero).
+fn history_difference(a: &Path, b: &Path) -> f64 {
+    let (ha, hb) = (history(a), history(b));
+    assert_eq!(ha.len(), hb.len(), "the same steps");
+    let scale = ha.iter().map(|r| r["F_n"].abs()).fold(0.0, f64::max);
+    ha.iter()
+        .zip(&hb)
+        .flat_map(|(x, y)| ["F_s", "F_n"].map(|k| (x[k] - y[k]).abs() / scale))
+        .fold(0.0, f64::max)
+}
+
+fn total(out: &Path, column: &str) -> f64 {
+    history(out).iter().map(|r| r[column]).sum()
+}
+
+#[test]
+fn condensed_and_lagged_solves_give_the_baselines_run_on_one_and_two_ranks() {
+    let scene = small_slide(0.3);
+    let base = run_scene("solvers_base", &scene, 1, &["-porocontact_reuse_factor", "0"]);
+    let condensed = run_scene("solvers_condensed", &scene, 1, &[]);
+    let condensed2 = run_scene("solvers_condensed2", &scene, 2, &[]);
+    let lagged = run_scene("solvers_lagged", &scene, 1, &["-porocontact_reuse_factor", "lagged"]);
+    // the issue's 1e-6; every Newton solve ends within the same SNES
+    // tolerances (nodal forces to 1e-9 G R), so the runs agree far closer
+    for (name, out) in [("condensed", &condensed), ("condensed, 2 ranks", &condensed2), ("lagged", &lagged)] {
+        let d = history_difference(&base, out);
+        assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
+    }
+    let j = run_json(&condensed);
+    let c = &j["contact_linear_solver"];
+    assert_eq!(c["method"], "condensed", "{c}");
+    // one bulk factorization per dt: the indentation's and the slide's
+    assert_eq!(c["counts"]["bulk_factorizations"], 2, "{c}");
+    let newton = total(&condensed, "newton_iterations");
+    assert!(c["counts"]["applications"].as_f64().unwrap() >= newton, "{c}");
+    assert!(c["counts"]["largest_contact_set"].as_u64().unwrap() > 0, "{c}");
+    assert_eq!(run_json(&base)["contact_linear_solver"]["method"], "a factorization at every Newton iteration");
+    let l = &run_json(&lagged)["contact_linear_solver"];
+    assert_eq!(l["method"], "lagged", "{l}");
+    let factorizations = l["counts"]["factorizations"].as_f64().unwrap();
+    assert!(factorizations < newton, "lagged: {factorizations} factorizations for {newton} Newton iterations");
+}
+
+#[test]
+fn the_condensed_preconditioner_is_the_exact_inverse_of_the_jacobian() {
+    // With GMRES around it, an exact inverse converges in one iteration
+    // per Newton iteration (the relative tolerance is reached at once);
+    // an inexact one would need more.
+    let scene = small_slide(0.3);
+    let out = run_scene("solvers_exact", &scene, 1, &["-ksp_type", "gmres", "-ksp_rtol", "1e-10"]);
+    assert_eq!(run_json(&out)["contact_linear_solver"]["method"], "condensed");
+    let (newton, linear) = (total(&out, "newton_iterations"), total(&out, "linear_iterations"));
+    assert!(newton > 20.0, "{newton} Newton iterations");
+    assert_eq!(linear, newton, "GMRES iterations {linear} for {newton} Newton iterations");
+}
+
+#[test]
+fn a_bad_reuse_option_is_refused_before_any_output() {
+    let dir = workdir("solvers_bad_option");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, small_slide(0.0)).unwrap();
+    let out = dir.join("out");
+    let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "-porocontact_reuse_factor", "sometimes"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("-porocontact_reuse_factor sometimes") && err.contains("condensed") && err.contains("lagged"), "{err}");
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
+fn the_field_split_runs_with_contact_and_gives_the_direct_answer_on_one_and_two_ranks() {
+    // The multipliers go with the displacement split (factored); the
+    // pressure's Schur complement keeps the fixed-stress GAMG cycle.
+    // Before, PCFIELDSPLIT refused any scene with an indenter (the
+    // multipliers were in no split: "Local columns of A10 ... do not
+    // equal local rows of A00").
+    let scene = small_slide(0.3);
+    let base = run_scene("solvers_fs_base", &scene, 1, &["-porocontact_reuse_factor", "0"]);
+    for ranks in [1, 2] {
+        let out = run_scene(&format!("solvers_fs_{ranks}"), &scene, ranks, &["-pc_type", "fieldsplit", "-ksp_rtol", "1e-10"]);
+        let d = history_difference(&base, &out);
+        assert!(d < 1e-7, "{ranks} rank(s): the field split differs from LU by {d:e} of F_n");
+        let (newton, linear) = (total(&out, "newton_iterations"), total(&out, "linear_iterations"));
+        eprintln!("field split with contact, {ranks} rank(s): {:.1} Krylov iterations per Newton iteration", linear / newton);
+        assert!(linear > newton, "an iterative solve ({linear} Krylov iterations for {newton} Newton)");
+    }
+}
