@@ -32,6 +32,14 @@ pub struct ProgramOptions {
     /// `-porocontact_reuse_max_its` (default 10): a kept factor whose
     /// solve took more GMRES iterations is rebuilt.
     pub reuse_max_its: i32,
+    /// The order of the time discretization of scheduled stages: 1
+    /// (backward Euler, the default) or 2 (variable-step BDF2), chosen with
+    /// PETSc's names `-ts_type bdf -ts_bdf_order 2` (PETSc's default order
+    /// for bdf is 2). porocontact runs BDF2 itself on backward Euler's
+    /// steps (`crate::assembly::Bdf2`), so that its history is the
+    /// driver's: the predictor, step cuts, checkpoints and resumed runs see
+    /// the same two past states.
+    pub time_order: u8,
     /// `-porocontact_reuse_across_dt` (default off): keep the factor over a
     /// change of dt too (a relaxation's growing steps).
     pub reuse_across_dt: bool,
@@ -51,6 +59,7 @@ impl ProgramOptions {
                 })?,
             },
             reuse_across_dt: switch("-porocontact_reuse_across_dt", false)?,
+            time_order: time_order()?,
             pc_type: Options::get("-pc_type")?,
             ts_adapt_type: Options::has("-ts_adapt_type")?,
             schur_precondition: Options::has("-pc_fieldsplit_schur_precondition")?,
@@ -83,6 +92,22 @@ impl ReuseFactor {
                 )))
             }
         })
+    }
+}
+
+/// 1 unless `-ts_type bdf`, then `-ts_bdf_order` (default 2), which must be
+/// 1 or 2.
+fn time_order() -> petsc::Result<u8> {
+    if Options::get("-ts_type")?.as_deref().map(str::trim) != Some("bdf") {
+        return Ok(1);
+    }
+    match Options::get("-ts_bdf_order")?.as_deref().map(str::trim) {
+        None => Ok(2),
+        Some("1") => Ok(1),
+        Some("2") => Ok(2),
+        Some(other) => Err(petsc::PetscError::bad_option(format!(
+            "-ts_bdf_order {other}: porocontact's BDF has orders 1 (backward Euler) and 2"
+        ))),
     }
 }
 

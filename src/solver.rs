@@ -37,6 +37,11 @@ pub fn configure(scene: &Scene) -> Result<(Vec<(String, String)>, ProgramOptions
         petsc::ffi::PETSC_ERR_ARG_WRONG => crate::collective::Shared::error(2, e.message),
         _ => e.into(),
     })?;
+    if Options::get("-ts_type")?.as_deref().map(str::trim) == Some("bdf") {
+        // BDF is ours, on TS's backward-Euler steps (ProgramOptions::time_order)
+        Options::set("-ts_type", "beuler")?;
+        applied.push(("-ts_type".to_string(), format!("beuler (with porocontact's BDF{} on its steps)", options.time_order)));
+    }
     apply_defaults(scene, &options, &mut applied)?;
     Ok((applied, options))
 }

@@ -14,6 +14,7 @@ use super::outputs::Position;
 use super::progress;
 use super::setup::{load_node_ordered, Resume, RunContext};
 use super::Error;
+use crate::assembly::Bdf2;
 use crate::petsc::{self, StepReport, Vector};
 
 /// Consecutive halvings of a scheduled step before a run gives up.
@@ -53,6 +54,8 @@ pub struct Stepper {
     last_dt: Option<f64>,
     /// The solution before the step in progress.
     u_prev: Vector,
+    /// BDF2's U_(n-1) for the step in progress (gathered), kept over cuts.
+    bdf2_previous: Option<Vec<f64>>,
     /// The checkpoint a resumed run continues from, until its stage starts.
     resume: Option<Resume>,
 }
@@ -85,6 +88,7 @@ impl Stepper {
             iterations_before: (0, 0),
             last_dt: None,
             u_prev: ctx.u.duplicate()?,
+            bdf2_previous: None,
             resume,
         })
     }
@@ -240,15 +244,15 @@ impl Stepper {
     /// Newton's start: the last step's trend where it says something (see
     /// `new`), else the last solution; and the step's start state.
     fn predict(&mut self, ctx: &mut RunContext) -> Result<(), Error> {
-        let guess = match (&self.planned, self.contact, self.last_dt, self.targets.last()) {
-            (Some(_), true, Some(h), Some(&target)) if self.cuts == 0 && ctx.options.predictor => {
-                let ratio = (target - self.t_prev) / h;
-                let t_prev = self.t_prev;
-                let kink = self.kinks.iter().any(|&k| (k - t_prev).abs() <= 1e-9 * k.abs().max(1e-3));
-                (ratio <= 2.0 && !kink).then_some(ratio)
-            }
+        let t_prev = self.t_prev;
+        let kink = self.kinks.iter().any(|&k| (k - t_prev).abs() <= 1e-9 * k.abs().max(1e-3));
+        // the last step's size, where a step of the stage follows one
+        let trend = match (&self.planned, self.last_dt, self.targets.last()) {
+            (Some(_), Some(h), Some(&target)) if !kink => Some((h, (target - t_prev) / h)),
             _ => None,
         };
+        let guess = trend.filter(|&(_, ratio)| self.contact && self.cuts == 0 && ctx.options.predictor && ratio <= 2.0).map(|(_, ratio)| ratio);
+        self.set_bdf2(ctx, trend)?;
         {
             let mut s = ctx.sim.borrow_mut();
             if guess.is_some() && s.guess_increment.is_none() {
@@ -267,6 +271,31 @@ impl Stepper {
         }
         self.u_prev.copy_from(&ctx.u)?;
         ctx.sim.borrow_mut().set_step_start(&ctx.u)?;
+        Ok(())
+    }
+
+    /// BDF2 for this attempt where the scene asks for it and the last step
+    /// of the stage is a valid second past state: not after a kink of the
+    /// loading programs (the rate jumps there; the step after it is
+    /// backward Euler's, as at a start), and not for a step more than
+    /// twice the last (variable-step BDF2 is zero-stable for ω < 1 + √2).
+    /// A cut retry keeps U_(n-1) and dt_(n-1); ω is the cut step's.
+    fn set_bdf2(&mut self, ctx: &mut RunContext, trend: Option<(f64, f64)>) -> Result<(), Error> {
+        if ctx.options.time_order < 2 {
+            return Ok(());
+        }
+        if self.cuts == 0 {
+            // u_prev is still the last step's start, U_(n-1)
+            self.bdf2_previous = match self.last_dt {
+                Some(_) => Some(ctx.sim.borrow_mut().gather(&self.u_prev)?),
+                None => None,
+            };
+        }
+        let bdf2 = match (trend, &self.bdf2_previous) {
+            (Some((h, ratio)), Some(previous)) if ratio <= 2.0 => Some(Bdf2 { previous_dt: h, previous: previous.clone() }),
+            _ => None,
+        };
+        ctx.sim.borrow_mut().bdf2 = bdf2;
         Ok(())
     }
 

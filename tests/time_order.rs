@@ -1,0 +1,109 @@
+//! Second-order time stepping (`-ts_type bdf -ts_bdf_order 2`): porocontact's
+//! variable-step BDF2 on backward Euler's steps. Checked against Terzaghi's
+//! analytic solution (its order), and for contact with friction: one rank
+//! against two, and a stopped and resumed run against an uninterrupted one.
+
+mod common;
+use common::*;
+
+use std::path::Path;
+
+const BDF2: &str = "\n[solver]\noptions = \"-ts_type bdf -ts_bdf_order 2\"\n";
+
+fn last(out: &Path) -> std::collections::HashMap<String, f64> {
+    history(out).pop().unwrap()
+}
+
+/// Terzaghi on a fine mesh (spatial error ~1e-4 of the solution), dt = 20,
+/// 10, 5 s to t = 100 s: the L2 error of p relative to its norm.
+fn terzaghi_errors(extra: &str) -> Vec<f64> {
+    let t = config("terzaghi.toml");
+    let t = edit(&t, "h_min = 0.05", "h_min = 0.025");
+    let t = edit(&t, "x = [0.0, 0.1]", "x = [0.0, 0.05]");
+    let t = edit(&t, "x = 0.05, y = -1.0", "x = 0.025, y = -1.0");
+    let t = edit(&t, "x = 0.05, y = 0.0", "x = 0.025, y = 0.0");
+    [20.0, 10.0, 5.0]
+        .iter()
+        .map(|dt| {
+            let s = edit(&t, "steps = 20", &format!("steps = {}", (100.0 / dt) as usize)) + extra;
+            let r = last(&run_scene(&format!("order_terzaghi_{}_{dt}", extra.len()), &s, 1, &[]));
+            r["l2_error_p"] / r["l2_norm_p"]
+        })
+        .collect()
+}
+
+#[test]
+fn bdf2_is_second_order_in_time_on_terzaghi() {
+    let be = terzaghi_errors("");
+    let bdf2 = terzaghi_errors(BDF2);
+    let order = rate(&[20.0, 10.0, 5.0], &bdf2);
+    eprintln!("Terzaghi, p errors: backward Euler {be:?}, BDF2 {bdf2:?} (order {order:.2})");
+    // second order (measured 2.3: the first step is backward Euler's, whose
+    // error decays); and at every dt well below backward Euler's
+    assert!(order > 1.8, "BDF2's temporal order {order}");
+    for (b, e) in bdf2.iter().zip(&be) {
+        assert!(b * 3.0 < *e, "BDF2 {b} against backward Euler {e}");
+    }
+}
+
+/// configs/slide.toml on the small domain: indent 3 mm, slide 10 mm at
+/// 0.7 mm/s in 20 steps, mu = 0.3, with BDF2.
+fn small_slide_bdf2() -> String {
+    let s = small_indent_mesh(&config("slide.toml"));
+    let s = edit(&s, "fine_x = [-0.045, 0.012]", "fine_x = [-0.025, 0.012]");
+    let s = edit(&s, "shear = [[0.0, 0.0], [0.3, 0.0], [43.157, 0.03]]", "shear = [[0.0, 0.0], [0.3, 0.0], [14.586, 0.01]]");
+    let s = edit(&s, "direction = \"left\"", "direction = \"left\"\nfriction = 0.3");
+    edit(&s, "until = 43.157\nsteps = 60", "until = 14.586\nsteps = 20") + BDF2
+}
+
+fn max_difference(a: &Path, b: &Path, tol: f64) {
+    let (ha, hb) = (history(a), history(b));
+    assert_eq!(ha.len(), hb.len());
+    let scale = ha.iter().map(|r| r["F_n"].abs()).fold(0.0, f64::max);
+    for (x, y) in ha.iter().zip(&hb) {
+        for k in ["F_s", "F_n", "a_left", "a_right"] {
+            let s = if k.starts_with('F') { scale } else { 1e-3 };
+            assert!((x[k] - y[k]).abs() <= tol * s, "{k} at step {}: {} against {}", x["step"], x[k], y[k]);
+        }
+    }
+}
+
+#[test]
+fn bdf2_with_friction_gives_the_same_run_on_two_ranks_and_after_a_resume() {
+    let scene = small_slide_bdf2();
+    let one = run_scene("order_bdf2_1", &scene, 1, &[]);
+    let two = run_scene("order_bdf2_2", &scene, 2, &[]);
+    max_difference(&one, &two, 1e-8);
+    let applied = std::fs::read_to_string(one.join("run.json")).unwrap();
+    assert!(applied.contains("porocontact's BDF2"), "run.json says which scheme ran");
+    // BDF2 differs from backward Euler (the scheme is in use)
+    let be = run_scene("order_be_1", &scene.replace(BDF2, ""), 1, &[]);
+    let (fb, fe) = (last(&one)["F_s"], last(&be)["F_s"]);
+    assert!((fb - fe).abs() > 1e-4 * fe.abs(), "BDF2 {fb} against backward Euler {fe}");
+    // stopped in step 15 (a sliding step with a BDF2 history) and resumed:
+    // the checkpoint holds both past states, so the history is the same
+    let dir = workdir("order_bdf2_resume");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, &scene).unwrap();
+    let out = dir.join("out");
+    let mut c = command(1);
+    c.args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]).env("POROCONTACT_STOP_AFTER_STEP", "15");
+    let stopped = c.output().unwrap();
+    assert_eq!(stopped.status.code(), Some(128 + 15), "{}", String::from_utf8_lossy(&stopped.stderr));
+    let resumed = porocontact(1, &["run", path.to_str().unwrap(), "--resume", out.to_str().unwrap()]);
+    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    max_difference(&one, &out, 1e-10);
+}
+
+#[test]
+fn a_bdf_order_porocontact_does_not_run_is_refused() {
+    let dir = workdir("order_bad");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, small_slide_bdf2()).unwrap();
+    let out = dir.join("out");
+    let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "-ts_bdf_order", "3"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("-ts_bdf_order 3"), "{err}");
+    assert!(!out.exists());
+}
