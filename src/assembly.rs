@@ -579,6 +579,8 @@ pub struct Simulation {
     /// uses one: it gets the bulk at a new dt and the contact blocks at
     /// every Jacobian evaluation.
     pub condensation: Option<Rc<RefCell<ContactCondensation>>>,
+    /// The condensation holds the bulk of the element entries in `jac_buf`.
+    condensed_bulk_current: bool,
     /// The second past state of a BDF2 step (None: backward Euler).
     pub bdf2: Option<Bdf2>,
     /// Added to Newton's initial guess (the last solution) at the next step:
@@ -605,6 +607,7 @@ impl Simulation {
             agreement,
             inject_nan: false,
             condensation: None,
+            condensed_bulk_current: false,
             bdf2: None,
             guess_increment: None,
             u_old: Vec::new(),
@@ -809,8 +812,14 @@ impl Simulation {
         }
         self.agreement.check(check_finite(&vals, "the Jacobian"), 0)?;
         jac.set_values_coo(&vals)?;
-        if let Some(c) = &self.condensation {
-            self.condense(&mut c.borrow_mut(), &vals, !bulk_unchanged)?;
+        if let Some(c) = self.condensation.as_ref().filter(|c| c.borrow().condensing) {
+            // a new dt, or the first condensed Jacobian after a stage that
+            // solved directly: the bulk is new to the condensation
+            let new_bulk = !bulk_unchanged || !self.condensed_bulk_current;
+            self.condense(&mut c.borrow_mut(), &vals, new_bulk)?;
+            self.condensed_bulk_current = true;
+        } else {
+            self.condensed_bulk_current = false;
         }
         if let Some(sp) = self.schur_pre.as_mut().filter(|_| !bulk_unchanged) {
             let mut pre = Vec::new();

@@ -53,6 +53,9 @@ pub struct CondensationStats {
     pub column_solves: usize,
     /// Preconditioner applications (two solves each).
     pub applications: usize,
+    /// Solves with a factorization of the whole Jacobian, in stages whose
+    /// dt changes at every step.
+    pub direct_solves: usize,
     /// The largest contact set condensed (unknowns).
     pub largest_contact_set: usize,
 }
@@ -76,6 +79,13 @@ pub struct ContactCondensation {
     columns: HashMap<i32, Vec<f64>>,
     bulk: Mat,
     solver: DirectSolver,
+    /// The whole Jacobian's own factorization, for stages whose dt changes
+    /// at every step: there a bulk factor would serve one step only, and
+    /// the columns of A⁻¹ would cost more than the factorizations they save.
+    direct: DirectSolver,
+    /// This stage keeps its dt (set by the driver): condense; else solve
+    /// with `direct`.
+    pub condensing: bool,
     /// The linearization being applied.
     blocks: Vec<[f64; BLOCK]>,
     sigma: Vec<i32>,
@@ -92,7 +102,7 @@ pub struct ContactCondensation {
 impl ContactCondensation {
     /// For the Jacobian's COO pattern (`rows`, `cols`: the bulk matrix has
     /// the same) and the dof map; `template` has the system's layout.
-    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector) -> petsc::Result<ContactCondensation> {
+    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat) -> petsc::Result<ContactCondensation> {
         let comm = petsc::comm_world();
         let owner = |g: i32| dofs.rank_start.partition_point(|&s| s <= g as usize) - 1;
         let mut nodes = Vec::new();
@@ -119,6 +129,7 @@ impl ContactCondensation {
         let blocks_scatter = Scatter::new(&blocks_owned, &all)?;
         let bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
         let solver = DirectSolver::new(comm, &bulk, "bulk_")?;
+        let direct = DirectSolver::new(comm, jacobian, "bulk_")?;
         Ok(ContactCondensation {
             lo: dofs.rank_start[dofs.rank],
             scatter: Scatter::new(template, &gathered)?,
@@ -129,6 +140,8 @@ impl ContactCondensation {
             columns: HashMap::new(),
             bulk,
             solver,
+            direct,
+            condensing: true,
             blocks: Vec::new(),
             sigma: Vec::new(),
             e_sigma: DMatrix::zeros(0, 0),
@@ -285,6 +298,11 @@ impl ContactCondensation {
 
 impl ShellPreconditioner for ContactCondensation {
     fn apply(&mut self, r: &Vector, x: &mut Vector) -> Result<(), CallbackError> {
+        if !self.condensing {
+            self.stats.direct_solves += 1;
+            self.direct.solve(r, x)?;
+            return Ok(());
+        }
         self.stats.applications += 1;
         self.work.copy_from(r)?;
         {

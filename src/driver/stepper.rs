@@ -135,6 +135,13 @@ impl Stepper {
         let resuming = self.resume.take();
         self.planned = ctx.scene.stage_times(i);
         ctx.ts.set_max_time(stage.until)?;
+        if let Some(c) = &ctx.sim.borrow().condensation {
+            // condense where the bulk factor serves many steps: a stage of
+            // equal steps; a geometric or adaptive stage changes dt at
+            // every step, and there a factorization of the Jacobian is
+            // cheaper than a bulk factor and its columns each step
+            c.borrow_mut().condensing = matches!(stage.spacing, crate::scene::Spacing::Uniform);
+        }
         match &self.planned {
             Some(_) => {
                 ctx.ts.set_adapt_type("none")?;
