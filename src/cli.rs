@@ -70,6 +70,11 @@ pub struct RunArgs {
     /// checkpoint; the same mesh), e.g. the nearest velocity a sweep solved.
     #[arg(long, value_name = "DIR", conflicts_with = "resume")]
     pub guess: Option<PathBuf>,
+    /// A transient scene: start at t = 0 from the steady state of the run
+    /// in DIR (solved in the indenter's frame on the same mesh), e.g. to
+    /// check that it stays steady when the indenter slides on at its velocity.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["resume", "guess"])]
+    pub initial: Option<PathBuf>,
     /// No progress line.
     #[arg(long, short, conflicts_with = "progress")]
     pub quiet: bool,

@@ -116,6 +116,7 @@ fn solve(command: &Command) -> ExitCode {
                 resume: a.resume.is_some(),
                 progress: a.progress || (!a.quiet && std::io::stderr().is_terminal()),
                 guess: a.guess.as_deref(),
+                initial: a.initial.as_deref(),
             };
             let agreement = Rc::new(Agreement::new(&world));
             driver::run(&scene, &out, &world, &petsc.version(), &options, agreement).map(|summary| {

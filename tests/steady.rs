@@ -284,3 +284,45 @@ fn the_pore_pressure_around_the_contact_is_chengs_moving_line_load() {
         assert!(e[2] < 0.03 && e[1] < 0.045 && e[0] < 0.08, "V_s = {v}: L2 errors {e:?}\n{text}");
     }
 }
+
+#[test]
+fn the_steady_state_is_a_stationary_state_of_the_transient_solver() {
+    // The transient solver started from the steady state (`run --initial`),
+    // the indenter sliding on at V_s on the same mesh, must stay there: a
+    // cold start reaches it only after a long transient (VERIFICATION.md).
+    // Plain Galerkin, the transient's discretization; the transient's
+    // inflow side impermeable like the steady solve's (its ε_v = 0
+    // condition), so the unknowns match.
+    let fine = |s: &str, from: &str| edit(s, from, "fine_x = [-0.025, 0.03]");
+    let steady = fine(&small_steady(0.7e-3), "fine_x = [-0.015, 0.03]");
+    let steady = edit(&steady, "velocity = 7e-4", "velocity = 7e-4\nstabilization = \"none\"");
+    let s_out = run_scene("stationary_steady", &steady, 1, &[]);
+    let s = only_row(&s_out);
+    let t = fine(&small_indent_mesh(&config("slide.toml")), "fine_x = [-0.045, 0.012]");
+    let t = edit(&t, "depth = [[0.0, 0.0], [0.3, 3.0e-3], [1.0e6, 3.0e-3]]", "depth = [[0.0, 3.0e-3], [1.0e6, 3.0e-3]]");
+    let t = edit(&t, "shear = [[0.0, 0.0], [0.3, 0.0], [43.157, 0.03]]", "shear = [[0.0, 0.0], [14.2857143, 0.01]]");
+    let t = edit(&t, "[[time.stage]]                # indentation\nuntil = 0.3\nsteps = 6\n", "");
+    let t = edit(&t, "until = 43.157\nsteps = 60", "until = 14.2857143\nsteps = 20");
+    let t = edit(&t, "[boundary.left]\nsolid = \"free\"\nfluid = \"drained\"", "[boundary.left]\nsolid = \"free\"\nfluid = \"impermeable\"");
+    let t = t + "\n[solver]\noptions = \"-ts_type bdf -ts_bdf_order 2\"\n";
+    let out = run_scene("stationary_transient", &t, 1, &["--initial", s_out.to_str().unwrap()]);
+    let h = history(&out);
+    let mean = |k: &str, lo: f64, hi: f64| {
+        let w: Vec<f64> = h.iter().filter(|r| r["u_s"] > lo && r["u_s"] <= hi).map(|r| r[k]).collect();
+        w.iter().sum::<f64>() / w.len() as f64
+    };
+    for k in ["F_s", "F_n"] {
+        let (first, second) = (mean(k, 0.0, 0.005), mean(k, 0.005, 0.01));
+        eprintln!("{k}: steady {:.5}, transient from it {first:.5} (0-5 mm), {second:.5} (5-10 mm)", s[k]);
+        // the two discretizations differ (the transient's contact crosses
+        // the nodes): measured −0.15 % on F_s and +0.04 % on F_n here,
+        // 0.2–0.6 % and 0.002 % at R/60 (VERIFICATION.md); the 1 %
+        let tol = if k == "F_s" { 0.01 } else { 1e-3 };
+        assert!((second / s[k] - 1.0).abs() < tol, "{k}: {second} from the steady state's {}", s[k]);
+        // and it stays: the second window within the same bound of the
+        // first (measured 0.6 % and 0.02 %: the first steps settle the
+        // transient's own contact discretization)
+        assert!((second / first - 1.0).abs() < tol, "{k} drifts: {first} then {second}");
+    }
+    assert!(run_json(&out)["status"].as_str().unwrap().starts_with("completed"));
+}

@@ -115,6 +115,8 @@ pub struct RunOptions<'a> {
     pub progress: bool,
     /// A steady scene: the run folder whose solution Newton starts from.
     pub guess: Option<&'a Path>,
+    /// A transient scene: the steady run whose state is the one at t = 0.
+    pub initial: Option<&'a Path>,
 }
 
 /// A local outcome as an error of its own (the original stays with its owner).
@@ -146,6 +148,9 @@ pub fn run(
     options: &RunOptions,
     agreement: Rc<Agreement>,
 ) -> Result<RunSummary, Error> {
+    if let (Some(dir), Some(_)) = (options.initial, &scene.steady) {
+        return Err(Shared::error(2, format!("--initial {}: a steady scene starts Newton from another steady state with --guess", dir.display())));
+    }
     if scene.steady.is_some() {
         return comoving::run(scene, out, world, petsc_version, options, agreement);
     }
@@ -154,7 +159,15 @@ pub fn run(
     }
     // the same environment on every rank: every rank refuses alike
     let hooks = Hooks::from_env().map_err(|e| Shared::error(2, e))?;
+    if options.initial.is_some() && scene.indenter.is_none() {
+        return Err(Shared::error(2, "--initial: only a scene with an indenter starts from a steady sliding state"));
+    }
     let mut ctx = RunContext::new(scene, out, world, agreement)?;
+    if let Some(dir) = options.initial {
+        // the comoving state in the laboratory's frame at t = 0, where the
+        // indenter's centre is at x = 0 (ξ = x)
+        comoving::start_from(&mut ctx, dir, "--initial")?;
+    }
     let resume = if options.resume { Some(ctx.resume()?) } else { None };
     let resumed = resume.as_ref().map(|r| &r.state);
     let mut outputs = Outputs::new(&ctx, petsc_version, resumed)?;
