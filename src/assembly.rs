@@ -819,6 +819,9 @@ impl Simulation {
             self.condense(&mut c.borrow_mut(), &vals, new_bulk)?;
             self.condensed_bulk_current = true;
         } else {
+            if let Some(c) = &self.condensation {
+                c.borrow_mut().direct_jacobian(shift);
+            }
             self.condensed_bulk_current = false;
         }
         if let Some(sp) = self.schur_pre.as_mut().filter(|_| !bulk_unchanged) {

@@ -30,7 +30,7 @@ use std::collections::HashMap;
 use nalgebra::DMatrix;
 
 use crate::dofs::{DofMap, NONE};
-use crate::petsc::{self, CallbackError, DenseMat, DirectSolver, Mat, Scatter, ShellPreconditioner, Vector};
+use crate::petsc::{self, CallbackError, DenseMat, DirectSolver, FactorReuse, LaggedSolver, Mat, Scatter, ShellPreconditioner, Vector};
 
 /// Entries of one contact node's Jacobian block (row-major, [u_x, u_y, λ_n, λ_t]).
 pub const BLOCK: usize = 16;
@@ -54,8 +54,10 @@ pub struct CondensationStats {
     /// Preconditioner applications (two solves each).
     pub applications: usize,
     /// Solves with a factorization of the whole Jacobian, in stages whose
-    /// dt changes at every step.
+    /// dt changes at every step, and the factorizations they made (a
+    /// factor is kept over a step's Newton iterations).
     pub direct_solves: usize,
+    pub direct_factorizations: usize,
     /// The largest contact set condensed (unknowns).
     pub largest_contact_set: usize,
 }
@@ -82,7 +84,14 @@ pub struct ContactCondensation {
     /// The whole Jacobian's own factorization, for stages whose dt changes
     /// at every step: there a bulk factor would serve one step only, and
     /// the columns of A⁻¹ would cost more than the factorizations they save.
-    direct: DirectSolver,
+    /// Within a step (one dt) its factor is kept for the later Newton
+    /// iterations, with GMRES (`petsc::reuse`'s rule).
+    direct: LaggedSolver,
+    direct_policy: FactorReuse,
+    /// Keep the direct factor for the solve with the current Jacobian, and
+    /// the last direct solve's GMRES iterations.
+    direct_keep: bool,
+    direct_iterations: i32,
     /// This stage keeps its dt (set by the driver): condense; else solve
     /// with `direct`.
     pub condensing: bool,
@@ -129,7 +138,7 @@ impl ContactCondensation {
         let blocks_scatter = Scatter::new(&blocks_owned, &all)?;
         let bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
         let solver = DirectSolver::new(comm, &bulk, "bulk_")?;
-        let direct = DirectSolver::new(comm, jacobian, "bulk_")?;
+        let direct = LaggedSolver::new(comm, jacobian, "jacobian_")?;
         Ok(ContactCondensation {
             lo: dofs.rank_start[dofs.rank],
             scatter: Scatter::new(template, &gathered)?,
@@ -141,6 +150,9 @@ impl ContactCondensation {
             bulk,
             solver,
             direct,
+            direct_policy: FactorReuse::new(8, false),
+            direct_keep: false,
+            direct_iterations: 0,
             condensing: true,
             blocks: Vec::new(),
             sigma: Vec::new(),
@@ -154,6 +166,13 @@ impl ContactCondensation {
             nodes,
             owned_nodes,
         })
+    }
+
+    /// A new Jacobian at `shift`, solved without condensing: decide whether
+    /// its solve keeps the last factor (the same dt, and the last solve
+    /// with a kept factor stayed cheap).
+    pub fn direct_jacobian(&mut self, shift: f64) {
+        self.direct_keep = self.direct_policy.keep_factor(shift, self.direct_iterations, 0);
     }
 
     /// A new bulk (a new dt): `values` in the COO order, with the contact
@@ -300,7 +319,8 @@ impl ShellPreconditioner for ContactCondensation {
     fn apply(&mut self, r: &Vector, x: &mut Vector) -> Result<(), CallbackError> {
         if !self.condensing {
             self.stats.direct_solves += 1;
-            self.direct.solve(r, x)?;
+            self.direct_iterations = self.direct.solve(r, x, self.direct_keep)?;
+            self.stats.direct_factorizations = self.direct.factorizations;
             return Ok(());
         }
         self.stats.applications += 1;

@@ -115,6 +115,7 @@ fn apply_defaults(scene: &Scene, options: &ProgramOptions, applied: &mut Vec<(St
     }
     default("-mat_mumps_icntl_7", MUMPS_ORDERING)?;
     default("-bulk_mat_mumps_icntl_7", MUMPS_ORDERING)?;
+    default("-jacobian_mat_mumps_icntl_7", MUMPS_ORDERING)?;
     default("-snes_linesearch_type", "basic")?;
     default("-ts_type", "beuler")?;
     Ok(())

@@ -76,6 +76,83 @@ impl Drop for DirectSolver {
     }
 }
 
+/// GMRES on a matrix that changes a little between solves, preconditioned
+/// by an LU factor (MUMPS) that is rebuilt only when asked: a kept factor
+/// of a nearby matrix takes a few iterations, a fresh one one. A solve with
+/// a kept factor that fails is repeated at once with a fresh factor, so a
+/// solve never fails for the factor's age.
+pub struct LaggedSolver {
+    raw: ffi::KSP,
+    /// Factorizations, and solves with a kept factor.
+    pub factorizations: usize,
+    pub kept: usize,
+}
+
+impl LaggedSolver {
+    pub fn new(comm: ffi::MPI_Comm, op: &Mat, prefix: &str) -> Result<LaggedSolver> {
+        let mut raw: ffi::KSP = std::ptr::null_mut();
+        call!(KSPCreate(comm, &mut raw))?;
+        let solver = LaggedSolver { raw, factorizations: 0, kept: 0 };
+        let p = CString::new(prefix).unwrap_or_default();
+        call!(KSPSetOptionsPrefix(solver.raw, p.as_ptr()))?;
+        call!(KSPSetOperators(solver.raw, op.raw, op.raw))?;
+        let gmres = CString::new("gmres").unwrap();
+        call!(KSPSetType(solver.raw, gmres.as_ptr()))?;
+        // as exact as the direct solve's Newton iterates (to 1e-9), and a
+        // kept factor worth less than 30 solves is not worth keeping
+        call!(KSPSetTolerances(solver.raw, 1e-9, 1e-50, 1e5, 30))?;
+        let mut pc: ffi::PC = std::ptr::null_mut();
+        call!(KSPGetPC(solver.raw, &mut pc))?;
+        let lu = CString::new("lu").unwrap();
+        call!(PCSetType(pc, lu.as_ptr()))?;
+        let mumps = CString::new("mumps").unwrap();
+        call!(PCFactorSetMatSolverType(pc, mumps.as_ptr()))?;
+        call!(KSPSetFromOptions(solver.raw))?;
+        Ok(solver)
+    }
+
+    /// x = A^-1 b, with the last factor if `keep` (and there is one), else
+    /// a new one. Returns the GMRES iterations.
+    pub fn solve(&mut self, b: &Vector, x: &mut Vector, keep: bool) -> Result<i32> {
+        let keep = keep && self.factorizations > 0;
+        let (its, reason) = self.attempt(b, x, keep)?;
+        if reason >= 0 {
+            return Ok(its);
+        }
+        if keep {
+            let (its, reason) = self.attempt(b, x, false)?;
+            if reason >= 0 {
+                return Ok(its);
+            }
+            return Err(super::PetscError::bad_state(format!("the Jacobian's solve failed ({})", super::ts::ksp_reason_name(reason))));
+        }
+        Err(super::PetscError::bad_state(format!("the Jacobian's solve failed ({})", super::ts::ksp_reason_name(reason))))
+    }
+
+    fn attempt(&mut self, b: &Vector, x: &mut Vector, keep: bool) -> Result<(i32, i32)> {
+        call!(KSPSetReusePreconditioner(self.raw, if keep { ffi::PETSC_TRUE } else { ffi::PETSC_FALSE }))?;
+        call!(KSPSolve(self.raw, b.raw, x.raw))?;
+        if keep {
+            self.kept += 1;
+        } else {
+            self.factorizations += 1;
+        }
+        let (mut its, mut reason) = (0, 0);
+        call!(KSPGetIterationNumber(self.raw, &mut its))?;
+        call!(KSPGetConvergedReason(self.raw, &mut reason))?;
+        Ok((its, reason))
+    }
+}
+
+impl Drop for LaggedSolver {
+    fn drop(&mut self) {
+        // SAFETY: we own the KSP.
+        unsafe {
+            ffi::KSPDestroy(&mut self.raw);
+        }
+    }
+}
+
 /// A distributed dense matrix with the row layout of the system's vectors
 /// (right-hand sides and solutions of `DirectSolver::solve_many`).
 pub struct DenseMat {

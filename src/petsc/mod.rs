@@ -24,7 +24,7 @@ pub mod viewer;
 pub use error::{PetscError, Result};
 pub use index_set::IndexSet;
 pub use init::{Options, Petsc};
-pub use linear::{DenseMat, DirectSolver};
+pub use linear::{DenseMat, DirectSolver, LaggedSolver};
 pub use matrix::{Mat, NullSpace};
 pub use reuse::FactorReuse;
 pub use shell::{ShellHandle, ShellPreconditioner};
