@@ -75,6 +75,6 @@ for k in a[0]:
     scale = max(abs(num(y[k])) for y in b) or 1.0
     for x, y in zip(a, b):
         worst = max(worst, (abs(num(x[k]) - num(y[k])) / scale, k))
-print(f"Fig. 8 sweep.csv, condensed against the baseline: largest difference {worst[0]:.1e} of the column's largest value ({worst[1]})")
+print(f"Fig. 8 sweep.csv, condensed against the baseline: largest difference {worst[0]:.1e} of a column's largest value" + (" (equal to the printed digits)" if worst[0] == 0 else f" ({worst[1]})"))
 PY
 rm -rf "$work"
