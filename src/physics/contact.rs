@@ -553,6 +553,104 @@ pub fn steady_slip_ncp(lambda_n: f64, lambda_t: f64, circle: &Circle, x: [f64; 2
     }
 }
 
+/// ABAQUS's default stick (Theory Manual, "Coulomb friction", elastic
+/// stick formulation): instead of no relative motion, a stiff elastic
+/// stick that lets the node slip elastically by up to `γ_crit` before it
+/// slips for real. The elastic slip `γ` (m, along t, the sense of `s`) is
+/// the reversible motion from the position of zero shear; the stick
+/// stiffness is `k_s = τ_crit / γ_crit` with `τ_crit = μ ξ`, so it follows
+/// the contact force, and `λ_t = -k_s γ`. The slip increment of the step
+/// splits into an elastic and a plastic (frictional) part,
+///
+/// ```text
+/// γ     = -λ_t γ_crit / (μ ξ)                  elastic slip at the end of the step
+/// s_pl  = s - (γ - γ_old) = s + γ_old + γ_crit λ_t / (μ ξ)
+/// C_t   = λ_t - P_[-μ ξ, μ ξ](λ_t - c_t s_pl)  Coulomb on the plastic part
+///
+/// Open  (λ_n - c_n g ≤ 0):  C_t = λ_t                   (as friction_ncp)
+/// Stick (|λ_t - c_t s_pl| < μ ξ):  C_t = c_t s_pl,  i.e. λ_t = -μ ξ (γ_old + s) / γ_crit
+///        ∂C/∂λ_t = c_t γ_crit / (μ ξ),  ∂C/∂λ_n = -c_t γ_crit λ_t / (μ ξ²),
+///        ∂C/∂u   = c_t ∂s/∂u + c_t γ_crit λ_t c_n n / (μ ξ²)
+/// Slip  (otherwise):  C_t = λ_t - μ ξ σ,  σ = sign(λ_t - c_t s_pl)  (friction_ncp's row)
+/// ```
+///
+/// Written this way (rather than as the return map `λ_t = -μ ξ
+/// P_[-1,1]((γ_old + s)/γ_crit)`, whose stick branch is a band of width
+/// `2 γ_crit` in displacement that semismooth Newton jumps across, from
+/// one slip direction to the other, for ever) the stick branch has the same
+/// basin as exact Coulomb's (set by `c_t`), and `γ_crit = 0` IS
+/// `friction_ncp`: the limit `γ_crit → 0` recovers exact Coulomb stick,
+/// with a displacement error of order `γ_crit`. Because `k_s` follows the
+/// contact force, a sticking node keeps `λ_t / (μ λ_n) = -γ / γ_crit`
+/// while λ_n relaxes; only relative motion changes it.
+///
+/// `gamma_old` is the elastic slip at the start of the step
+/// (`elastic_slip_of` recovers it from that state's multipliers); the
+/// other arguments are `friction_ncp`'s.
+#[allow(clippy::too_many_arguments)]
+pub fn elastic_stick_ncp(
+    lambda_n: f64,
+    lambda_t: f64,
+    circle: &Circle,
+    x: [f64; 2],
+    du: [f64; 2],
+    c_old: [f64; 2],
+    gamma_old: f64,
+    gamma_crit: f64,
+    p: &FrictionParams,
+) -> FrictionRow {
+    debug_assert!(gamma_crit >= 0.0, "gamma_crit must not be negative, got {gamma_crit}");
+    let fr = circle.frame(x);
+    let a = augmented_normal(lambda_n, fr.r - circle.radius, p.c_n);
+    if a <= 0.0 || a.is_nan() {
+        return FrictionRow { residual: lambda_t, d_lambda_n: 0.0, d_lambda_t: 1.0, d_u: [0.0; 2], state: FrictionState::Open };
+    }
+    let bound = p.mu * a;
+    let slip = slip_increment(circle, x, du, c_old);
+    // γ_crit / (μ ξ) = 1 / k_s, m per N/m; the stick branch needs μ ξ > 0,
+    // and with μ = 0 the bound is 0 and only the slip branch is reached
+    let compliance = if bound > 0.0 { gamma_crit / bound } else { 0.0 };
+    let s_pl = slip.s + gamma_old + compliance * lambda_t;
+    let trial = lambda_t - p.c_t * s_pl;
+    if trial.abs() < bound {
+        // ∂(1/k_s)/∂ξ = -γ_crit / (μ ξ²) = -compliance / ξ; ∂ξ/∂u = -c_n n
+        let d_xi = -p.c_t * compliance * lambda_t / a;
+        FrictionRow {
+            residual: p.c_t * s_pl,
+            d_lambda_n: d_xi,
+            d_lambda_t: p.c_t * compliance,
+            d_u: [p.c_t * slip.ds_du[0] - d_xi * p.c_n * fr.n[0], p.c_t * slip.ds_du[1] - d_xi * p.c_n * fr.n[1]],
+            state: FrictionState::Stick,
+        }
+    } else {
+        let sigma = if trial >= 0.0 { 1.0 } else { -1.0 };
+        let k = p.mu * sigma * p.c_n;
+        FrictionRow {
+            residual: lambda_t - bound * sigma,
+            d_lambda_n: -p.mu * sigma,
+            d_lambda_t: 1.0,
+            d_u: [k * fr.n[0], k * fr.n[1]],
+            state: FrictionState::Slip,
+        }
+    }
+}
+
+/// The elastic slip `γ` (m) of a node at a converged state, from its
+/// multipliers: `elastic_stick_ncp` makes `λ_t = -μ ξ γ / γ_crit` with
+/// `ξ = λ_n` in contact, so `γ = -γ_crit λ_t / (μ λ_n)`, clamped to
+/// `[-γ_crit, γ_crit]` (a slipping node, up to the solver's tolerance).
+/// A node out of contact (`λ_n ≤ 0`) has no elastic slip: it starts from
+/// zero shear when it touches again. Recovering `γ` from the state that
+/// the time step starts from needs no extra history: restarts, step cuts
+/// and checkpoints carry it with the solution.
+pub fn elastic_slip_of(lambda_n: f64, lambda_t: f64, mu: f64, gamma_crit: f64) -> f64 {
+    if lambda_n > 0.0 && mu > 0.0 {
+        (-gamma_crit * lambda_t / (mu * lambda_n)).clamp(-gamma_crit, gamma_crit)
+    } else {
+        0.0
+    }
+}
+
 /// Total force ON THE INDENTER (N/m): minus the sum of the nodal contact
 /// forces on the substrate, `F = -Σ f_sub`. Sum only over the nodes this
 /// process owns and reduce across processes afterwards.
@@ -1431,5 +1529,164 @@ mod tests {
         let far = [fc.x_ref[0], fc.x_ref[1] - 0.5 * R];
         let open = steady_slip_ncp(0.0, 0.3, &fc.circle, far, sigma, &fc.p);
         assert_eq!((open.state, open.residual), (FrictionState::Open, 0.3));
+    }
+
+    // ----- ABAQUS's elastic stick -----
+
+    /// Every derivative of the elastic-stick row by central differences.
+    fn check_elastic_fd(fc: &FrictionCase, u: [f64; 2], ln: f64, lt: f64, g_old: f64, g_crit: f64) -> FrictionRow {
+        let row = |u: [f64; 2], ln: f64, lt: f64| {
+            let x = [fc.x_ref[0] + u[0], fc.x_ref[1] + u[1]];
+            let du = [u[0] - fc.u_old[0], u[1] - fc.u_old[1]];
+            elastic_stick_ncp(ln, lt, &fc.circle, x, du, fc.c_old, g_old, g_crit, &fc.p)
+        };
+        let r = row(u, ln, lt);
+        // steps well inside a branch: 1e-9 R against a trial margin of 1e-7 R
+        let (hu, hl) = (1e-9 * R, 1e-9);
+        assert_close(r.d_lambda_n, fd(|e| row(u, ln + e, lt).residual, 0.0, hl), 1e-6, 1.0, "dC/dlambda_n");
+        assert_close(r.d_lambda_t, fd(|e| row(u, ln, lt + e).residual, 0.0, hl), 1e-6, 1.0, "dC/dlambda_t");
+        for j in 0..2 {
+            let d = fd(|e| row(shift(u, j, e), ln, lt).residual, 0.0, hu);
+            assert_close(r.d_u[j], d, 1e-6, fc.p.c_n, "dC/du");
+        }
+        r
+    }
+
+    #[test]
+    fn elastic_stick_branches_and_derivatives() {
+        let fc = FrictionCase::new(0.5);
+        let dc = [fc.circle.centre[0] - fc.c_old[0], fc.circle.centre[1] - fc.c_old[1]];
+        let g_crit = 1e-6;
+        let xi_at = |u: [f64; 2], ln: f64| ln - fc.p.c_n * fc.circle.gap([fc.x_ref[0] + u[0], fc.x_ref[1] + u[1]]);
+        // Stick: moved with the indenter but for a slip of 0.3 µm on top of
+        // an elastic slip of -0.2 µm (γ_old + s = 0.1 µm), with a 5 µm
+        // normal approach so that the rotation of t shows in ∂s/∂u.
+        let u = [fc.u_old[0] + dc[0] + 3e-7, fc.u_old[1] + dc[1] - 5e-6];
+        let (ln, g_old) = (1.0, -2e-7);
+        let xi = xi_at(u, ln);
+        let s = fc.slip(u).s;
+        // the solution of the stick row: λ_t = -μ ξ (γ_old + s) / γ_crit
+        let lt = -fc.p.mu * xi * (g_old + s) / g_crit;
+        assert!(lt.abs() < fc.p.mu * xi && lt.abs() > 0.01 * fc.p.mu * xi, "{lt}");
+        let r = check_elastic_fd(&fc, u, ln, lt, g_old, g_crit);
+        assert_eq!(r.state, FrictionState::Stick);
+        assert!(r.residual.abs() < 1e-12 * fc.p.c_t * R, "stick solution: {}", r.residual);
+        // and off the solution, C_t = c_t s_pl
+        let r = check_elastic_fd(&fc, u, ln, 0.1, g_old, g_crit);
+        assert_eq!(r.state, FrictionState::Stick);
+        let s_pl = s + g_old + g_crit * 0.1 / (fc.p.mu * xi);
+        assert_close(r.residual, fc.p.c_t * s_pl, 1e-12, 1e-12, "stick residual");
+        // Slip: a slip of 20 µm either way, far beyond γ_crit (trial
+        // |λ_t - c_t s_pl| ≈ 0.45 + 0.3 N/m > μ ξ ≈ 0.5 N/m): friction_ncp's
+        // slip row.
+        for (g_old, sign) in [(9e-7, 1.0), (-9e-7, -1.0)] {
+            let u = [fc.u_old[0] + dc[0] + sign * 2e-5, fc.u_old[1] + dc[1] - 5e-6];
+            let lt = -sign * 0.9 * fc.p.mu * xi_at(u, ln);
+            let r = check_elastic_fd(&fc, u, ln, lt, g_old, g_crit);
+            assert_eq!(r.state, FrictionState::Slip);
+            assert_eq!(r.d_lambda_n, fc.p.mu * sign);
+            assert_close(r.residual, lt + fc.p.mu * xi_at(u, ln) * sign, 1e-12, 1e-12, "slip residual");
+        }
+        // γ_crit = 0 is exact Coulomb, row for row.
+        for (u, ln, lt) in [(u, 1.0, 0.2), (u, 1.0, -0.45), ([fc.u_old[0] + 2e-5, fc.u_old[1] - 1e-5], 0.4, -0.1)] {
+            let x = [fc.x_ref[0] + u[0], fc.x_ref[1] + u[1]];
+            let du = [u[0] - fc.u_old[0], u[1] - fc.u_old[1]];
+            let exact = friction_ncp(ln, lt, &fc.circle, x, du, fc.c_old, &fc.p);
+            assert_eq!(elastic_stick_ncp(ln, lt, &fc.circle, x, du, fc.c_old, 0.0, 0.0, &fc.p), exact);
+        }
+        // Open: released, whatever the history.
+        let far = [fc.u_old[0], fc.u_old[1] - 0.5 * R];
+        let xo = [fc.x_ref[0] + far[0], fc.x_ref[1] + far[1]];
+        let open = elastic_stick_ncp(0.0, 0.3, &fc.circle, xo, [0.0, -0.5 * R], fc.c_old, 5e-7, g_crit, &fc.p);
+        assert_eq!((open.state, open.residual, open.d_lambda_t), (FrictionState::Open, 0.3, 1.0));
+    }
+
+    #[test]
+    fn elastic_slip_is_recovered_from_the_multipliers() {
+        // λ_t = -μ λ_n γ / γ_crit at a solution: the round trip is exact.
+        let (mu, g_crit) = (0.2, 3e-6);
+        for g in [-3e-6, -1e-6, 0.0, 2.5e-6] {
+            let ln = 0.7;
+            let lt = -mu * ln * g / g_crit;
+            assert_close(elastic_slip_of(ln, lt, mu, g_crit), g, 1e-14, g_crit, "gamma");
+        }
+        // clamped at the slip bound (a slipping node, up to round-off)
+        assert_eq!(elastic_slip_of(1.0, -0.2 * 1.0000001, 0.2, g_crit), g_crit);
+        // out of contact: no elastic slip
+        assert_eq!(elastic_slip_of(0.0, 0.1, 0.2, g_crit), 0.0);
+    }
+
+    /// The spring node of `indent_stick_slip` under elastic stick: Newton on
+    /// [u_x, u_y, λ_n, λ_t] with the elastic row; returns the solution.
+    fn spring_elastic(circle: &Circle, z0: [f64; 4], u_old: [f64; 2], c_old: [f64; 2], g_old: f64, g_crit: f64, p: &FrictionParams) -> [f64; 4] {
+        let mut z = z0;
+        for _ in 0..40 {
+            let u = [z[0], z[1]];
+            let fr = contact_force(circle, u, z[2], z[3]);
+            let nr = normal_ncp(z[2], &circle.gap_and_derivatives(u), p.c_n);
+            let tr = elastic_stick_ncp(z[2], z[3], circle, u, [u[0] - u_old[0], u[1] - u_old[1]], c_old, g_old, g_crit, p);
+            let mut r = [0.0; 4];
+            let mut j = [[0.0; 4]; 4];
+            for i in 0..2 {
+                r[i] = K * u[i] - fr.f[i];
+                for m in 0..2 {
+                    j[i][m] = if i == m { K } else { 0.0 } - fr.df_du[i][m];
+                }
+                j[i][2] = -fr.df_dlambda_n[i];
+                j[i][3] = -fr.df_dlambda_t[i];
+            }
+            r[2] = nr.residual;
+            r[3] = tr.residual;
+            j[2] = [nr.d_u[0], nr.d_u[1], nr.d_lambda_n, nr.d_lambda_t];
+            j[3] = [tr.d_u[0], tr.d_u[1], tr.d_lambda_n, tr.d_lambda_t];
+            if r.iter().all(|v| (v / (K * R)).abs() < 1e-14) {
+                return z;
+            }
+            let dz = solve(j, r.map(|v| -v));
+            for i in 0..4 {
+                z[i] += dz[i];
+            }
+        }
+        panic!("elastic stick: Newton did not converge");
+    }
+
+    #[test]
+    fn elastic_stick_tends_to_exact_coulomb_as_gamma_crit_vanishes() {
+        // Indent δ, then slide a = μ δ / 2 (exact Coulomb: stick, u_x = a,
+        // λ_t = k a). With the elastic stick the node lags by
+        // e = a - u_x: k u_x = λ_t = μ λ_n e / γ_crit with λ_n ≈ k δ gives
+        // e = a γ_crit / (μ δ + γ_crit) → the exact stick at rate γ_crit
+        // (e / γ_crit → a / (μ δ) = 1/2). Then slide 4 μ δ more: gross slip,
+        // the same |λ_t| = μ λ_n as exact Coulomb.
+        let (delta, mu) = (1e-5, 0.5);
+        let p = FrictionParams { mu, c_n: K, c_t: K };
+        let a = 0.5 * mu * delta;
+        for g_crit in [1e-8, 1e-9, 1e-10] {
+            let mut circle = Circle { radius: R, centre: [0.0, R - delta] };
+            let z = spring_elastic(&circle, [0.0; 4], [0.0; 2], [0.0, R], 0.0, g_crit, &p);
+            assert_close(z[2], K * delta, 1e-10, K * R, "indent lambda_n");
+            assert!(z[3].abs() < 1e-12 * K * R);
+            let (u_old, c_old) = ([z[0], z[1]], circle.centre);
+            let g_old = elastic_slip_of(z[2], z[3], mu, g_crit);
+            circle.centre[0] += a;
+            let z = spring_elastic(&circle, z, u_old, c_old, g_old, g_crit, &p);
+            let e = a - z[0];
+            let expect = a * g_crit / (mu * delta + g_crit);
+            assert_close(e, expect, 1e-3, g_crit, "lag behind the exact stick");
+            // (to the tilt of the normal at the lagging node, λ_n e / R)
+            assert_close(z[3], K * z[0], 1e-4, 1e-12, "lambda_t = k u_x");
+            let g = elastic_slip_of(z[2], z[3], mu, g_crit);
+            assert!(g < 0.0 && g.abs() < g_crit, "sticking: {g:e}");
+            let (u_old, c_old) = ([z[0], z[1]], circle.centre);
+            circle.centre[0] += 4.0 * mu * delta;
+            let z = spring_elastic(&circle, z, u_old, c_old, g, g_crit, &p);
+            assert_close(z[3], mu * z[2], 1e-12, K * R, "gross slip |lambda_t| = mu lambda_n");
+            let exact = exact_slip(circle.centre, mu, 1.0);
+            // the slip solution does not depend on γ_crit once it slips
+            for i in 0..4 {
+                let s = if i < 2 { R } else { K * R };
+                assert_close(z[i], exact[i], 1e-9, s, "slip");
+            }
+        }
     }
 }
