@@ -321,7 +321,14 @@ impl Discretization {
                 Frame::Lab => {
                     let du = [val(u, cn.gather[0]) - val(old, cn.gather[0]), val(u, cn.gather[1]) - val(old, cn.gather[1])];
                     let c_old = ind.centre(t - dt, self.scene.mesh.y[1]);
-                    contact::friction_ncp(lambda, lambda_t, &circle, x, du, c_old, &params)
+                    match ind.elastic_slip {
+                        None => contact::friction_ncp(lambda, lambda_t, &circle, x, du, c_old, &params),
+                        // the elastic slip at the step's start, from its multipliers
+                        Some(gamma_crit) => {
+                            let gamma_old = contact::elastic_slip_of(val(old, cn.gather[2]), val(old, cn.gather[3]), ind.friction, gamma_crit);
+                            contact::elastic_stick_ncp(lambda, lambda_t, &circle, x, du, c_old, gamma_old, gamma_crit, &params)
+                        }
+                    }
                 }
                 // the substrate streams past at -vx: its slip along t is
                 // -vx t_x (to first order in the strain), and the friction

@@ -168,6 +168,15 @@ fn grow(length: f64, h: f64, r: f64) -> Vec<f64> {
     sizes.iter().map(|s| s * scale).collect()
 }
 
+/// The average length of the elements between the edges `xe` that lie
+/// wholly in `[lo, hi]`, m (None if none does): along the top surface and
+/// the contact window, ABAQUS's "average length of the contact elements",
+/// the reference of its default elastic slip.
+pub fn mean_element_length(xe: &[f64], [lo, hi]: [f64; 2]) -> Option<f64> {
+    let lengths: Vec<f64> = xe.windows(2).filter(|w| w[0] >= lo && w[1] <= hi).map(|w| w[1] - w[0]).collect();
+    (!lengths.is_empty()).then(|| lengths.iter().sum::<f64>() / lengths.len() as f64)
+}
+
 /// The number of elements a mesh specification gives (for validation).
 pub fn cell_count(spec: &MeshSpec) -> usize {
     let nx = graded_axis(spec.x[0], spec.x[1], spec.fine_x[0], spec.fine_x[1], spec.h_min, spec.growth).len() - 1;

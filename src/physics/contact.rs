@@ -574,13 +574,24 @@ pub fn steady_slip_ncp(lambda_n: f64, lambda_t: f64, circle: &Circle, x: [f64; 2
 /// Slip  (otherwise):  C_t = λ_t - μ ξ σ,  σ = sign(λ_t - c_t s_pl)  (friction_ncp's row)
 /// ```
 ///
-/// Written this way (rather than as the return map `λ_t = -μ ξ
-/// P_[-1,1]((γ_old + s)/γ_crit)`, whose stick branch is a band of width
-/// `2 γ_crit` in displacement that semismooth Newton jumps across, from
-/// one slip direction to the other, for ever) the stick branch has the same
-/// basin as exact Coulomb's (set by `c_t`), and `γ_crit = 0` IS
+/// The zero set is the same for any positive constant in the projection;
+/// which one is used decides how Newton finds the stick set. With a stick
+/// stiffer than the substrate's tangential row (`k_s ≥ c_t`) it is `c_t`,
+/// so the stick branch has exact Coulomb's basin (the plain return map
+/// `λ_t = -μ ξ P_[-1,1]((γ_old + s)/γ_crit)` is a stick band of width
+/// `2 γ_crit` in displacement that semismooth Newton jumps across, from one
+/// slip direction to the other, for ever), and `γ_crit = 0` IS
 /// `friction_ncp`: the limit `γ_crit → 0` recovers exact Coulomb stick,
-/// with a displacement error of order `γ_crit`. Because `k_s` follows the
+/// with a displacement error of order `γ_crit`. With a softer stick
+/// (`k_s < c_t`) it is `k_s`, and the row is that return map, whose band is
+/// then wide:
+///
+/// ```text
+/// soft stick: C_t = λ_t + k_s (γ_old + s),  trial = -k_s (γ_old + s)
+///             ∂C/∂λ_t = 1, ∂C/∂ξ = μ (γ_old + s) / γ_crit, ∂C/∂u = k_s ∂s/∂u - c_n n ∂C/∂ξ
+/// ```
+///
+/// The row is continuous across stick and slip in both cases. Because `k_s` follows the
 /// contact force, a sticking node keeps `λ_t / (μ λ_n) = -γ / γ_crit`
 /// while λ_n relaxes; only relative motion changes it.
 ///
@@ -607,19 +618,38 @@ pub fn elastic_stick_ncp(
     }
     let bound = p.mu * a;
     let slip = slip_increment(circle, x, du, c_old);
-    // γ_crit / (μ ξ) = 1 / k_s, m per N/m; the stick branch needs μ ξ > 0,
-    // and with μ = 0 the bound is 0 and only the slip branch is reached
+    // k_s = μ ξ / γ_crit, N/m per m; infinite for exact stick. The stick
+    // branch needs μ ξ > 0; with μ = 0 the bound is 0 and only the slip
+    // branch is reached.
+    let k_s = if gamma_crit > 0.0 { bound / gamma_crit } else { f64::INFINITY };
     let compliance = if bound > 0.0 { gamma_crit / bound } else { 0.0 };
     let s_pl = slip.s + gamma_old + compliance * lambda_t;
-    let trial = lambda_t - p.c_t * s_pl;
-    if trial.abs() < bound {
-        // ∂(1/k_s)/∂ξ = -γ_crit / (μ ξ²) = -compliance / ξ; ∂ξ/∂u = -c_n n
+    let trial;
+    let stick_row;
+    if p.c_t <= k_s {
+        // a stiff stick: exact Coulomb's constant, C = c_t s_pl
+        trial = lambda_t - p.c_t * s_pl;
+        // ∂(1/k_s)/∂ξ = -compliance / ξ; ∂ξ/∂λ_n = 1, ∂ξ/∂u = -c_n n
         let d_xi = -p.c_t * compliance * lambda_t / a;
+        stick_row = (p.c_t * s_pl, d_xi, p.c_t * compliance, [p.c_t * slip.ds_du[0], p.c_t * slip.ds_du[1]]);
+    } else {
+        // a soft stick: the constant is k_s itself, C = k_s s_pl =
+        // λ_t + k_s (γ_old + s), and the trial is the elastic predictor
+        // -k_s (γ_old + s). A constant above k_s would make the trial
+        // (1 - c_t/k_s) λ_t - ...: its sign opposite to λ_t's, and Newton
+        // flips the slip direction at every iterate (measured: 40
+        // iterations without convergence at mu = 0.01, gamma_crit = 10 um).
+        trial = -k_s * (slip.s + gamma_old);
+        let d_xi = p.mu / gamma_crit * (slip.s + gamma_old);
+        stick_row = (lambda_t + k_s * (slip.s + gamma_old), d_xi, 1.0, [k_s * slip.ds_du[0], k_s * slip.ds_du[1]]);
+    }
+    if trial.abs() < bound {
+        let (residual, d_xi, d_lambda_t, c_ds) = stick_row;
         FrictionRow {
-            residual: p.c_t * s_pl,
+            residual,
             d_lambda_n: d_xi,
-            d_lambda_t: p.c_t * compliance,
-            d_u: [p.c_t * slip.ds_du[0] - d_xi * p.c_n * fr.n[0], p.c_t * slip.ds_du[1] - d_xi * p.c_n * fr.n[1]],
+            d_lambda_t,
+            d_u: [c_ds[0] - d_xi * p.c_n * fr.n[0], c_ds[1] - d_xi * p.c_n * fr.n[1]],
             state: FrictionState::Stick,
         }
     } else {
@@ -1576,6 +1606,16 @@ mod tests {
         assert_eq!(r.state, FrictionState::Stick);
         let s_pl = s + g_old + g_crit * 0.1 / (fc.p.mu * xi);
         assert_close(r.residual, fc.p.c_t * s_pl, 1e-12, 1e-12, "stick residual");
+        // A soft stick (γ_crit = 100 µm: k_s = μ ξ / γ_crit ≈ 5e3 Pa below
+        // c_t = 1.5e4 Pa): the return map, C_t = λ_t + k_s (γ_old + s).
+        let g_soft = 1e-4;
+        let lt = -fc.p.mu * xi * (g_old + s) / g_soft;
+        let r = check_elastic_fd(&fc, u, ln, lt, g_old, g_soft);
+        assert_eq!(r.state, FrictionState::Stick);
+        assert!(r.residual.abs() < 1e-12 * fc.p.c_t * R, "soft stick solution: {}", r.residual);
+        let r = check_elastic_fd(&fc, u, ln, 0.1, g_old, g_soft);
+        assert_eq!((r.state, r.d_lambda_t), (FrictionState::Stick, 1.0));
+        assert_close(r.residual, 0.1 + fc.p.mu * xi / g_soft * (g_old + s), 1e-12, 1e-12, "soft stick residual");
         // Slip: a slip of 20 µm either way, far beyond γ_crit (trial
         // |λ_t - c_t s_pl| ≈ 0.45 + 0.3 N/m > μ ξ ≈ 0.5 N/m): friction_ncp's
         // slip row.

@@ -43,6 +43,8 @@ pub struct Indenter {
     pub complementarity: Option<N>,
     pub friction: Option<N>,
     pub complementarity_tangential: Option<N>,
+    pub elastic_slip: Option<N>,
+    pub slip_tolerance: Option<N>,
     pub steady_distance: Option<N>,
     pub steady_tolerance: Option<N>,
     pub stop_at_steady: Option<bool>,

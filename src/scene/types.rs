@@ -224,6 +224,14 @@ pub struct IndenterSpec {
     pub friction: f64,
     /// Complementarity constant c_t of the Coulomb NCP, Pa.
     pub complementarity_tangential: f64,
+    /// The stick of Coulomb friction: None is exact (no relative motion
+    /// while sticking, the default); Some(γ_crit) is ABAQUS's default
+    /// penalty stick, an elastic slip of at most γ_crit (m) before the node
+    /// slips (`contact::elastic_stick_ncp`).
+    pub elastic_slip: Option<f64>,
+    /// ABAQUS's SLIP TOLERANCE when the elastic slip was given as it: the
+    /// fraction of the average element length of the contact surface.
+    pub slip_tolerance: Option<f64>,
     /// Steady-state detection during sliding: F_s is steady when its means
     /// over the last two sliding distances of this length (m) agree to
     /// `steady_tolerance`; None: no detection.

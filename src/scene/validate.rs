@@ -10,6 +10,7 @@ use super::{
     SceneError, Side, SideBc, SolidBc, Spacing, Stage, SteadySpec,
 };
 use crate::config::{show, Checker};
+use crate::mesh::{graded_axis, mean_element_length};
 
 impl raw::Scene {
     pub fn validate(self, text: &str) -> Result<Scene, SceneError> {
@@ -63,6 +64,9 @@ fn steady(c: &Checker, scene: &raw::Scene) -> Result<Option<SteadySpec>, SceneEr
     let Some(ind) = &scene.indenter else {
         return c.err("steady", span, "needs an [indenter]: steady sliding is the indenter's".into());
     };
+    if let Some((key, v)) = [("indenter.elastic_slip", &ind.elastic_slip), ("indenter.slip_tolerance", &ind.slip_tolerance)].into_iter().find_map(|(k, v)| v.as_ref().map(|v| (k, v))) {
+        return c.err(key, v.span(), format!("value {} is not for a steady scene: in steady sliding every contact node slips, so there is no stick to regularize (remove it, or [steady] for a transient run)", show(*v.get_ref())));
+    }
     if let Some(sh) = &ind.shear {
         return c.err("indenter.shear", sh.span(), "is not for a steady scene: the indenter slides at steady.velocity for ever, and the fields are solved in its frame (remove shear, or [steady] for a transient run)".into());
     }
@@ -390,6 +394,7 @@ impl raw::Indenter {
             None => 0.1 * e_star,
             Some(v) => c.number("indenter.complementarity_tangential", v, |x| x > 0.0, "> 0 (Pa; default 0.2G/(1-nu))")?,
         };
+        let (elastic_slip, slip_tolerance) = self.stick(c, friction, mesh, window)?;
         let steady_distance = match &self.steady_distance {
             None => None,
             Some(v) => Some(c.number("indenter.steady_distance", v, |d| d > 0.0, "> 0 (m of sliding)")?),
@@ -412,9 +417,40 @@ impl raw::Indenter {
             complementarity,
             friction,
             complementarity_tangential,
+            elastic_slip,
+            slip_tolerance,
             steady_distance,
             steady_tolerance,
             stop_at_steady,
         })
+    }
+
+    /// The stick: exact (neither key), or ABAQUS's elastic slip given as a
+    /// length (`elastic_slip`, m; `*FRICTION, ELASTIC SLIP`) or as a
+    /// fraction of the average length of the contact surface's elements
+    /// (`slip_tolerance`; `*FRICTION, SLIP TOLERANCE`, ABAQUS's default
+    /// 0.005). Returns (γ_crit, the fraction if given as one).
+    fn stick(&self, c: &Checker, friction: f64, mesh: &MeshSpec, window: [f64; 2]) -> Result<(Option<f64>, Option<f64>), SceneError> {
+        let (key, v) = match (&self.elastic_slip, &self.slip_tolerance) {
+            (None, None) => return Ok((None, None)),
+            (Some(_), Some(t)) => {
+                return c.err("indenter.slip_tolerance", t.span(), "and indenter.elastic_slip both give the elastic slip: give one (a length in m, or a fraction of the contact surface's average element length)".into());
+            }
+            (Some(v), None) => ("indenter.elastic_slip", v),
+            (None, Some(t)) => ("indenter.slip_tolerance", t),
+        };
+        if friction <= 0.0 {
+            return c.err(key, v.span(), format!("value {} needs indenter.friction > 0: the elastic slip is the stick of Coulomb friction, and a frictionless contact has no stick", show(*v.get_ref())));
+        }
+        if key == "indenter.elastic_slip" {
+            let gamma = c.number(key, v, |g| g > 0.0, "> 0 (m, the largest elastic slip before the node slips)")?;
+            return Ok((Some(gamma), None));
+        }
+        let fraction = c.number(key, v, |f| f > 0.0 && f < 1.0, "in (0, 1) (a fraction of the average element length of the contact surface; ABAQUS's default is 0.005)")?;
+        let xe = graded_axis(mesh.x[0], mesh.x[1], mesh.fine_x[0], mesh.fine_x[1], mesh.h_min, mesh.growth);
+        let Some(length) = mean_element_length(&xe, window) else {
+            return c.err(key, v.span(), format!("needs a contact surface: the window [{}, {}] holds no whole surface element", show(window[0]), show(window[1])));
+        };
+        Ok((Some(fraction * length), Some(fraction)))
     }
 }
