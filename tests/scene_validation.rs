@@ -94,3 +94,19 @@ fn an_earlier_run_is_not_overwritten_without_force() {
     forced.push("--force");
     assert!(porocontact(1, &forced).status.success());
 }
+
+#[test]
+fn a_bad_elastic_slip_is_refused() {
+    // ABAQUS's penalty stick (indenter.elastic_slip / slip_tolerance)
+    let r = config("relax.toml");
+    let shear = "direction = \"left\"";
+    let with = |keys: &str| edit(&r, shear, &format!("{shear}\n{keys}"));
+    rejected("slip_without_friction", &with("elastic_slip = 1.0e-6"), &["`indenter.elastic_slip`", "value 1e-6", "needs indenter.friction > 0"]);
+    rejected("tolerance_without_friction", &with("slip_tolerance = 0.005"), &["`indenter.slip_tolerance`", "needs indenter.friction > 0"]);
+    rejected("slip_both", &with("friction = 0.01\nelastic_slip = 1.0e-6\nslip_tolerance = 0.005"), &["`indenter.slip_tolerance`", "give one"]);
+    rejected("slip_negative", &with("friction = 0.01\nelastic_slip = -1.0e-6"), &["`indenter.elastic_slip`", "value -1e-6", "> 0 (m"]);
+    rejected("tolerance_above_one", &with("friction = 0.01\nslip_tolerance = 2.0"), &["`indenter.slip_tolerance`", "value 2", "in (0, 1)"]);
+    let steady = config("slide_steady.toml");
+    let steady = edit(&steady, "[indenter]", "[indenter]\nfriction = 0.1\nelastic_slip = 1.0e-6");
+    rejected("slip_steady", &steady, &["`indenter.elastic_slip`", "not for a steady scene", "every contact node slips"]);
+}
