@@ -76,6 +76,9 @@ pub struct Discretization {
     pub contact: Vec<ContactNode>,
     /// Lab (transient) or comoving (steady sliding).
     pub frame: Frame,
+    /// Force control: the indenter's depth unknown (global index, position
+    /// in the gathered array; every rank gathers it).
+    pub depth_unknown: Option<(i32, u32)>,
 }
 
 /// A top-surface node with a normal contact multiplier.
@@ -149,8 +152,10 @@ impl Discretization {
             mesh.element_nodes(e, &mut nodes);
             gathered.extend(nodes.iter().flat_map(|&n| [dofs.contact_dof[n], dofs.contact_dof_t[n]]).filter(|&g| g != NONE));
         }
+        gathered.extend(dofs.indenter);
         gathered.sort_unstable();
         gathered.dedup();
+        let depth_unknown = dofs.indenter.map(|g| (g, gathered.binary_search(&g).unwrap() as u32));
         let elem_gather = elem_dofs
             .iter()
             .map(|&g| {
@@ -199,6 +204,7 @@ impl Discretization {
         }
         Discretization {
             contact,
+            depth_unknown,
             frame: Frame::Lab,
             pressure_scale,
             elem_p_split,
@@ -266,6 +272,18 @@ impl Discretization {
                     cols.push(if r == NONE { NONE } else { c });
                 }
             }
+            if let Some((d, _)) = self.depth_unknown {
+                // in `force_control_entries` order: the node's rows against
+                // the depth, then the force balance against the node and the depth
+                for &r in &cn.dofs {
+                    rows.push(r);
+                    cols.push(if r == NONE { NONE } else { d });
+                }
+                for &c in cn.dofs.iter().chain(&[d]) {
+                    rows.push(d);
+                    cols.push(c);
+                }
+            }
         }
         (rows, cols)
     }
@@ -275,17 +293,30 @@ impl Discretization {
         surface_weights(&self.mesh)
     }
 
-    /// The indenter's circle at time t.
+    /// The indenter's circle at time t, at the prescribed depth (under
+    /// force control the depth is in the state: `circle_at`).
     pub fn circle(&self, t: f64) -> Option<Circle> {
+        self.circle_at(t, &[])
+    }
+
+    /// The indenter's circle at time t for the gathered state `u` (which
+    /// holds the depth under force control).
+    pub fn circle_at(&self, t: f64, u: &[f64]) -> Option<Circle> {
         let top = self.scene.mesh.y[1];
         self.scene.indenter.as_ref().map(|ind| Circle {
             radius: ind.radius,
             centre: match self.frame {
-                Frame::Lab => ind.centre(t, top),
+                Frame::Lab => ind.centre_at(t, top, self.indenter_depth(u).unwrap_or(ind.depth.value(t))),
                 // fixed in its own frame, at the mesh position it starts from
-                Frame::Comoving { depth, .. } => [ind.x0, top + ind.radius - depth],
+                Frame::Comoving { depth, .. } => [ind.x0, top + ind.radius - self.indenter_depth(u).unwrap_or(depth)],
             },
         })
+    }
+
+    /// Under force control, the indenter's depth (m) in the gathered state
+    /// `u` (0 in an empty one).
+    pub fn indenter_depth(&self, u: &[f64]) -> Option<f64> {
+        self.depth_unknown.map(|(_, i)| u.get(i as usize).copied().unwrap_or(0.0))
     }
 
     /// The state of this rank's contact nodes at time t for gathered values u.
@@ -299,7 +330,7 @@ impl Discretization {
     /// slip increment, measured relative to the indenter).
     fn contact_node(&self, k: usize, t: f64, dt: f64, u: &[f64], old: &[f64]) -> (ContactState, [f64; 4], [f64; 16]) {
         let ind = self.scene.indenter.as_ref().expect("contact needs an indenter");
-        let circle = self.circle(t).unwrap();
+        let circle = self.circle_at(t, u).unwrap();
         let cn = &self.contact[k];
         let val = |v: &[f64], i: u32| if i == u32::MAX || v.is_empty() { 0.0 } else { v[i as usize] };
         let x = [cn.x_ref[0] + val(u, cn.gather[0]), cn.x_ref[1] + val(u, cn.gather[1])];
@@ -320,7 +351,7 @@ impl Discretization {
             let f = match self.frame {
                 Frame::Lab => {
                     let du = [val(u, cn.gather[0]) - val(old, cn.gather[0]), val(u, cn.gather[1]) - val(old, cn.gather[1])];
-                    let c_old = ind.centre(t - dt, self.scene.mesh.y[1]);
+                    let c_old = ind.centre_at(t - dt, self.scene.mesh.y[1], self.indenter_depth(old).unwrap_or(ind.depth.value(t - dt)));
                     match ind.elastic_slip {
                         None => contact::friction_ncp(lambda, lambda_t, &circle, x, du, c_old, &params),
                         // the elastic slip at the step's start, from its multipliers
@@ -414,6 +445,26 @@ impl Discretization {
     }
 }
 
+/// A contact node's share of the force balance under force control, from
+/// its residual entries `res` and Jacobian block `jac` (rows and columns
+/// [u_x, u_y, λ_n, λ_t], as `contact_node` returns them).
+///
+/// The depth row is R_d = F_n - F(t) with F_n = -Σ f_sub,y: the node adds
+/// -f_y, which is its u_y residual entry res[1] (R_u -= f_sub), and that
+/// row's derivatives. Every contact quantity depends on the node's
+/// position relative to the centre, x - c, and on its displacement
+/// increment relative to the centre's, (u - u_old) - (c - c_old); the
+/// centre is c = (.., top + R - depth), so ∂/∂depth = -∂/∂c_y = +∂/∂u_y:
+/// the depth column of the node's rows is its u_y column, exactly.
+///
+/// Returns the residual entry for the depth row and the Jacobian values in
+/// `coo_pattern` order: the node's four rows against the depth, then the
+/// depth row against u_x, u_y, λ_n, λ_t and the depth.
+fn force_control_entries(res: &[f64; 4], jac: &[f64; 16]) -> (f64, [f64; 9]) {
+    let depth_col = [jac[1], jac[5], jac[9], jac[13]];
+    (res[1], [depth_col[0], depth_col[1], depth_col[2], depth_col[3], jac[4], jac[5], jac[6], jac[7], jac[5]])
+}
+
 /// ∫ N_i dΓ along the top surface for each node column i (the consistent
 /// nodal weights: a nodal force λ_i is a pressure λ_i / w_i).
 fn surface_weights(mesh: &Mesh) -> Vec<f64> {
@@ -504,6 +555,15 @@ impl Discretization {
             if let Some(j) = jacobian.as_deref_mut() {
                 j.extend_from_slice(&jac);
             }
+            if self.depth_unknown.is_some() {
+                let (r, j) = force_control_entries(&res, &jac);
+                if let Some(rv) = residual.as_deref_mut() {
+                    rv.push(r);
+                }
+                if let Some(jv) = jacobian.as_deref_mut() {
+                    jv.extend_from_slice(&j);
+                }
+            }
         }
     }
 
@@ -538,6 +598,9 @@ impl Discretization {
         let mut idx = self.elem_dofs.clone();
         for cn in &self.contact {
             idx.extend_from_slice(&cn.dofs);
+            if let Some((d, _)) = self.depth_unknown {
+                idx.push(d);
+            }
         }
         idx
     }
@@ -660,6 +723,7 @@ impl ImplicitSystem for Simulation {
         if let Some(d) = &self.guess_increment {
             x.axpy(1.0, d)?;
         }
+        self.disc.seed_depth(x)?;
         Ok(())
     }
 
@@ -679,6 +743,28 @@ impl ImplicitSystem for Simulation {
         jac: &mut Mat,
     ) -> Result<(), CallbackError> {
         self.jacobian_at(t, dt, shift, u, jac)
+    }
+}
+
+impl Discretization {
+    /// Under force control, Newton's start must touch the substrate: with
+    /// the indenter at or above the flat surface (depth ≤ 0) no node is in
+    /// contact, nothing depends on the depth, and the Jacobian is singular
+    /// in its column. The guess is then moved down to the depth at which
+    /// the surface nodes within one element of the centre touch,
+    /// h_min² / (2R); Newton finds the force balance from there. A guess in
+    /// contact (every step after the first) is left alone.
+    pub fn seed_depth(&self, x: &mut Vector) -> petsc::Result<()> {
+        let (Some((g, _)), Some(ind)) = (self.depth_unknown, self.scene.indenter.as_ref()) else { return Ok(()) };
+        if !self.dofs.owns(g) {
+            return Ok(());
+        }
+        let i = g as usize - self.dofs.rank_start[self.dofs.rank];
+        let mut a = x.write()?;
+        if a[i] <= 0.0 {
+            a[i] = self.scene.mesh.h_min * self.scene.mesh.h_min / (2.0 * ind.radius);
+        }
+        Ok(())
     }
 }
 
@@ -717,6 +803,12 @@ impl Simulation {
         let (idx, vals): (Vec<i32>, Vec<f64>) = loads.iter().map(|&(g, v)| (g, -v)).unzip();
         f.set_values(&idx, &vals, true)?;
         if let (Some((index, _)), Some((_, force))) = (self.disc.dofs.plate, self.disc.scene.boundary.plate()) {
+            if self.disc.dofs.rank == 0 {
+                f.set_values(&[index], &[-force.value(t)], true)?;
+            }
+        }
+        // force control: R_d = F_n - F(t), the F_n part from the contact nodes
+        if let (Some((index, _)), Some(force)) = (self.disc.depth_unknown, self.disc.scene.indenter.as_ref().and_then(|i| i.force.as_ref())) {
             if self.disc.dofs.rank == 0 {
                 f.set_values(&[index], &[-force.value(t)], true)?;
             }

@@ -53,6 +53,9 @@ pub struct DofMap {
     pub node_rank_start: Vec<usize>,
     /// The plate's unknown and its side.
     pub plate: Option<(i32, Side)>,
+    /// The indenter's depth under force control (m): one global unknown,
+    /// the last of the last rank, with the force balance as its row.
+    pub indenter: Option<i32>,
     /// The normal contact multiplier of each node (NONE off the contact
     /// window): top-surface nodes the indenter can reach.
     pub contact_dof: Vec<i32>,
@@ -136,6 +139,7 @@ impl DofMap {
         let mut next = 0i32;
         let mut next_node = 0i32;
         let mut plate = None;
+        let mut indenter = None;
         let (mut n_u, mut n_p) = (0, 0);
         for (r, nodes) in by_rank.iter().enumerate() {
             rank_start.push(next as usize);
@@ -176,6 +180,10 @@ impl DofMap {
                     next += 1;
                     n_u += 1;
                 }
+                if scene.indenter.as_ref().is_some_and(|ind| ind.is_force_controlled()) {
+                    indenter = Some(next);
+                    next += 1;
+                }
             }
         }
         rank_start.push(next as usize);
@@ -198,6 +206,7 @@ impl DofMap {
             rank_start,
             node_rank_start,
             plate,
+            indenter,
             contact_dof,
             contact_dof_t,
             n_contact,
@@ -247,7 +256,9 @@ impl DofMap {
                 }
             }
         }
-        if let Some((i, _)) = self.plate {
+        // the rigid plate's and the indenter's position belong with the
+        // displacements
+        for i in self.plate.map(|(i, _)| i).into_iter().chain(self.indenter) {
             if self.owns(i) {
                 u.push(i);
             }

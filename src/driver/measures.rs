@@ -88,7 +88,7 @@ impl ContactMeasures {
         let values = sim.gather(u)?;
         let disc = &sim.disc;
         let states = disc.contact_states(t, dt, &values, sim.step_start());
-        let circle = disc.circle(t).expect("indenter scene");
+        let circle = disc.circle_at(t, &values).expect("indenter scene");
         let c = circle.centre;
         let share = disc.contact_share(&states);
         let mut total = [0.0; 4];
@@ -115,7 +115,8 @@ impl ContactMeasures {
             ));
         }
         Ok(ContactMeasures {
-            depth: ind.depth.value(t),
+            // prescribed, or the unknown under force control
+            depth: disc.indenter_depth(&values).unwrap_or(ind.depth.value(t)),
             shear_displacement: ind.shear.value(t),
             normal_force: load.normal,
             shear_force: load.shear,

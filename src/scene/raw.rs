@@ -35,7 +35,8 @@ pub struct Steady {
 #[serde(deny_unknown_fields)]
 pub struct Indenter {
     pub radius: N,
-    pub depth: Spanned<Vec<Pair>>,
+    pub depth: Option<Spanned<Vec<Pair>>>,
+    pub force: Option<Spanned<Vec<Pair>>>,
     pub shear: Option<Spanned<Vec<Pair>>>,
     pub direction: Option<Spanned<String>>,
     pub x0: Option<N>,

@@ -206,8 +206,13 @@ pub struct IndenterSpec {
     /// R, m
     pub radius: f64,
     /// Indentation depth u_n(t), m (positive into the substrate): the
-    /// centre is R - u_n above the undeformed surface.
+    /// centre is R - u_n above the undeformed surface. Under force control
+    /// the constant 0 (the depth is then an unknown).
     pub depth: Program,
+    /// Force control: the normal force F_n(t), N/m (positive pressing
+    /// down), in place of the depth. The indenter's depth is then one
+    /// global unknown with the force balance as its equation.
+    pub force: Option<Program>,
     /// Sliding distance u_s(t), m, along `direction`.
     pub shear: Program,
     /// Sliding direction: -1 (to the left, as in the paper) or +1.
@@ -242,9 +247,20 @@ pub struct IndenterSpec {
 }
 
 impl IndenterSpec {
-    /// Centre at time t, for a surface at height `top`.
+    /// Centre at time t, for a surface at height `top`, at the prescribed
+    /// depth (see `centre_at` under force control).
     pub fn centre(&self, t: f64, top: f64) -> [f64; 2] {
-        [self.x0 + self.direction * self.shear.value(t), top + self.radius - self.depth.value(t)]
+        self.centre_at(t, top, self.depth.value(t))
+    }
+
+    /// Centre at time t at indentation depth `depth` (m).
+    pub fn centre_at(&self, t: f64, top: f64, depth: f64) -> [f64; 2] {
+        [self.x0 + self.direction * self.shear.value(t), top + self.radius - depth]
+    }
+
+    /// The indenter's depth is an unknown: the scene prescribes its force.
+    pub fn is_force_controlled(&self) -> bool {
+        self.force.is_some()
     }
 
     /// Coulomb friction acts (mu > 0): the contact nodes carry tangential

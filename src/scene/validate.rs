@@ -343,7 +343,7 @@ impl raw::Indenter {
     fn validate(&self, c: &Checker, material: &Material, mesh: &MeshSpec, boundary: &Boundaries, b: &raw::Boundary) -> Result<IndenterSpec, SceneError> {
         let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(k, v).map(|points| Program { points });
         let radius = c.number("indenter.radius", &self.radius, |r| r > 0.0, "> 0 (m)")?;
-        let depth = program("indenter.depth", &self.depth)?;
+        let (depth, force) = self.load(c)?;
         let shear = match &self.shear {
             None => Program::constant(0.0),
             Some(v) => program("indenter.shear", v)?,
@@ -362,10 +362,23 @@ impl raw::Indenter {
             None => 0.0,
             Some(v) => c.number("indenter.x0", v, |x| x >= mesh.x[0] && x <= mesh.x[1], &format!("in [{}, {}] (inside the mesh)", mesh.x[0], mesh.x[1]))?,
         };
-        let max_depth = depth.points.iter().map(|p| p.1).fold(0.0, f64::max);
-        if max_depth >= radius {
-            return c.err("indenter.depth", self.depth.span(), format!("reaches {max_depth} m: must stay below the radius {radius} m"));
-        }
+        let max_depth = match (&force, &self.depth) {
+            // the depth whose chord is the widest (drained) Hertz contact of
+            // the largest force: a^2 = 2 R depth
+            (Some(f), _) => {
+                let hertz = crate::analytic::Hertz { radius, shear_modulus: material.shear_modulus(), poisson: material.poisson_ratio() };
+                let a = hertz.half_width(f.points.iter().map(|p| p.1).fold(0.0, f64::max));
+                a * a / (2.0 * radius)
+            }
+            (None, Some(v)) => {
+                let max_depth = depth.points.iter().map(|p| p.1).fold(0.0, f64::max);
+                if max_depth >= radius {
+                    return c.err("indenter.depth", v.span(), format!("reaches {max_depth} m: must stay below the radius {radius} m"));
+                }
+                max_depth
+            }
+            (None, None) => unreachable!("load() gives one of them"),
+        };
         let (smin, smax) = shear.points.iter().fold((0.0f64, 0.0f64), |(a, b), p| (a.min(direction * p.1), b.max(direction * p.1)));
         let reach = contact_reach(radius, max_depth, mesh.h_min);
         let window = match &self.window {
@@ -410,6 +423,7 @@ impl raw::Indenter {
         Ok(IndenterSpec {
             radius,
             depth,
+            force,
             shear,
             direction,
             x0,
@@ -452,5 +466,24 @@ impl raw::Indenter {
             return c.err(key, v.span(), format!("needs a contact surface: the window [{}, {}] holds no whole surface element", show(window[0]), show(window[1])));
         };
         Ok((Some(fraction * length), Some(fraction)))
+    }
+
+    /// The load: a depth program (m) or a force program (N/m), exactly one.
+    /// A force must stay positive after its first point: at zero force
+    /// nothing fixes the position of an indenter out of contact.
+    fn load(&self, c: &Checker) -> Result<(Program, Option<Program>), SceneError> {
+        let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(k, v).map(|points| Program { points });
+        match (&self.depth, &self.force) {
+            (Some(d), None) => Ok((program("indenter.depth", d)?, None)),
+            (None, Some(f)) => {
+                let force = program("indenter.force", f)?;
+                if let Some((i, p)) = force.points.iter().enumerate().find(|(i, p)| p.1 < 0.0 || (*i > 0 && p.1 == 0.0)) {
+                    return c.err("indenter.force", f.span(), format!("point {i} = [{}, {}] is not allowed: forces must be > 0 (N/m, pressing down) after the first point, which may be 0; at zero force the indenter's position is not determined", show(p.0), show(p.1)));
+                }
+                Ok((Program::constant(0.0), Some(force)))
+            }
+            (Some(_), Some(f)) => c.err("indenter.force", f.span(), "and indenter.depth are two ways to load the indenter: give exactly one (force, N/m, for force control; depth, m, for depth control)".into()),
+            (None, None) => c.err("indenter.depth", self.radius.span(), "is required (m, the depth program), or indenter.force (N/m) for force control".into()),
+        }
     }
 }
