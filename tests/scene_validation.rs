@@ -110,3 +110,14 @@ fn a_bad_elastic_slip_is_refused() {
     let steady = edit(&steady, "[indenter]", "[indenter]\nfriction = 0.1\nelastic_slip = 1.0e-6");
     rejected("slip_steady", &steady, &["`indenter.elastic_slip`", "not for a steady scene", "every contact node slips"]);
 }
+
+#[test]
+fn a_bad_force_program_is_refused() {
+    // force control: indenter.force in place of indenter.depth
+    let r = config("relax.toml");
+    let depth = "depth = [[0.0, 0.0], [0.3, 3.0e-3]]                       # 10 mm/s, then held";
+    rejected("force_and_depth", &edit(&r, depth, &format!("{depth}\nforce = [[0.0, 0.0], [0.3, 60.0]]")), &["`indenter.force`", "and indenter.depth", "give exactly one"]);
+    rejected("no_load", &edit(&r, depth, ""), &["`indenter.depth`", "is required", "indenter.force"]);
+    rejected("negative_force", &edit(&r, depth, "force = [[0.0, 0.0], [0.3, -60.0]]"), &["`indenter.force`", "point 1 = [0.3, -60]", "must be > 0"]);
+    rejected("zero_force_later", &edit(&r, depth, "force = [[0.0, 0.0], [0.3, 60.0], [1.0, 0.0]]"), &["`indenter.force`", "point 2 = [1, 0]", "not determined"]);
+}

@@ -1,0 +1,147 @@
+//! Force control (`indenter.force`; issue 12, part 1): the indenter's depth
+//! is one global unknown with the force balance F_n = F(t) as its row.
+//! Checked against plane-strain Hertz a(F) (paper eq. 9), against the
+//! depth-controlled run at the depths it reached, by finite differences of
+//! the whole Jacobian, and on one rank against two.
+
+mod common;
+use common::*;
+use porocontact::analytic::Hertz;
+use std::collections::HashMap;
+
+const R: f64 = 0.03;
+const G: f64 = 27.9e3;
+
+/// The nodal contact pressures (x, p) of the active nodes of contact/step_N.csv.
+fn profile(out: &std::path::Path, step: usize) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(out.join(format!("contact/step_{step:05}.csv"))).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (cx, cp, ca) = (col("x"), col("contact_pressure"), col("active"));
+    lines.map(|l| l.split(',').collect::<Vec<_>>()).filter(|f| f[ca] == "1").map(|f| (f[cx].parse().unwrap(), f[cp].parse().unwrap())).collect()
+}
+
+/// Half-width of the Hertzian profile p^2 = p0^2 (1 - x^2/a^2) fitted by
+/// least squares to the nodal pressures, as tests/contact.rs does (the
+/// outermost nodes, with partial support, left out).
+fn fitted_half_width(p: &[(f64, f64)]) -> f64 {
+    let xmax = p.iter().map(|q| q.0.abs()).fold(0.0, f64::max);
+    let pts: Vec<(f64, f64)> = p.iter().copied().filter(|q| q.0.abs() < 0.85 * xmax).collect();
+    let n = pts.len() as f64;
+    let (sx, sy) = pts.iter().fold((0.0, 0.0), |(a, b), q| (a + q.0 * q.0, b + q.1 * q.1));
+    let (sxx, sxy) = pts.iter().fold((0.0, 0.0), |(a, b), q| (a + q.0.powi(4), b + q.0 * q.0 * q.1 * q.1));
+    let c1 = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    let c0 = (sy - c1 * sx) / n;
+    (-c0 / c1).sqrt()
+}
+
+#[test]
+fn elastic_indentation_under_force_control_matches_hertz() {
+    // configs/indent_elastic.toml (R/30, the paper's substrate) pressed to
+    // F = 20 and 40 N/m (u_n about 1.1 and 2.1 mm) instead of to a depth
+    let s = edit(&config("indent_elastic.toml"), "depth = [[0.0, 0.0], [0.3, 3.0e-3], [1.0e6, 3.0e-3]]   # m: 10 mm/s to 3 mm, then held", "force = [[0.0, 0.0], [0.3, 40.0]]");
+    let s = edit(&edit(&s, "steps = 6", "steps = 2"), "every = 0", "every = 1");
+    let out = run_scene("force_hertz", &s, 1, &[]);
+    let h = history(&out);
+    let hertz = Hertz { radius: R, shear_modulus: G, poisson: 0.28 };
+    for (k, r) in h.iter().enumerate() {
+        let f = 20.0 * (k + 1) as f64;
+        // the force balance is the depth's equation: F_n = F(t) to Newton's tolerance
+        assert!((r["F_n"] - f).abs() < 1e-7 * f, "F_n = {} against F = {f}", r["F_n"]);
+        let a = fitted_half_width(&profile(&out, k + 1));
+        let ah = hertz.half_width(f);
+        eprintln!("F = {f} N/m: u_n = {:.4e} m, a = {a:.5e} m, Hertz {ah:.5e} m ({:+.2} %)", r["u_n"], 100.0 * (a / ah - 1.0));
+        // measured -1.3 % and -1.6 % (-2.1 % at 60 N/m, and the same at
+        // R/60: not the mesh but the exact circle, steeper than Hertz's
+        // parabola by x^4/(8 R^3), which narrows the contact as a/R grows)
+        assert!((a - ah).abs() < 0.02 * ah, "F = {f}: a = {a} against Hertz {ah}");
+    }
+}
+
+/// The reduced Fig. 8 scene (configs/relax.toml on the small domain):
+/// pressed to 60 N/m in 0.3 s, sheared 1 mm at 0.6 mm/s with mu = 0.2,
+/// then held for 10 s, under the load `load` (a force or a depth program).
+fn frictional_relaxation(load: &str) -> String {
+    let s = small_indent_mesh(&config("relax.toml"));
+    let s = edit(&s, "depth = [[0.0, 0.0], [0.3, 3.0e-3]]                       # 10 mm/s, then held", load);
+    let s = edit(&s, "shear = [[0.0, 0.0], [0.3, 0.0], [3.6333333, 2.0e-3]]      # 0.6 mm/s, then held", "shear = [[0.0, 0.0], [0.3, 0.0], [1.9666667, 1.0e-3]]\nfriction = 0.2");
+    let s = edit(&s, "until = 3.6333333\nsteps = 8", "until = 1.9666667\nsteps = 4");
+    edit(&s, "until = 1.0e5\nsteps = 40", "until = 12.0\nsteps = 6")
+}
+
+const FORCE: &str = "force = [[0.0, 0.0], [0.3, 60.0]]";
+
+#[test]
+fn force_control_equals_depth_control_at_the_depth_it_reached() {
+    let forced = history(&run_scene("force_relax", &frictional_relaxation(FORCE), 1, &[]));
+    // the depth-controlled run through the same (time, depth) points
+    let points: Vec<String> = std::iter::once("[0.0, 0.0]".to_string()).chain(forced.iter().map(|r| format!("[{:e}, {:e}]", r["time"], r["u_n"]))).collect();
+    let depth = format!("depth = [{}]", points.join(", "));
+    let prescribed = history(&run_scene("depth_relax", &frictional_relaxation(&depth), 1, &[]));
+    assert_eq!(forced.len(), prescribed.len());
+    let f_max = forced.iter().map(|r| r["F_n"]).fold(0.0, f64::max);
+    for (a, b) in forced.iter().zip(&prescribed) {
+        // the same discrete problem: the same state to Newton's tolerance
+        for k in ["F_n", "F_s"] {
+            assert!((a[k] - b[k]).abs() < 1e-6 * f_max, "t = {}: {k} {} (force) vs {} (depth)", a["time"], a[k], b[k]);
+        }
+        // (not n_stick: at the start of the hold the slipping nodes sit ON
+        // the switch, where round-off picks the label; measured 1 against 0)
+        for k in ["a_left", "a_right", "n_contact"] {
+            assert!((a[k] - b[k]).abs() <= 1e-6 * a[k].abs(), "t = {}: {k} {} vs {}", a["time"], a[k], b[k]);
+        }
+        let p = a["p_max"].abs().max(a["p_min"].abs());
+        assert!((a["p_max"] - b["p_max"]).abs() < 1e-6 * p && (a["p_min"] - b["p_min"]).abs() < 1e-6 * p, "t = {}: pressure range", a["time"]);
+        // F_n holds the program while the gel relaxes under the sheared indenter
+        if a["time"] >= 0.3 {
+            // (measured 3e-9 relative: Newton's tolerance)
+            assert!((a["F_n"] - 60.0).abs() < 1e-7 * 60.0, "t = {}: F_n = {}", a["time"], a["F_n"]);
+        }
+    }
+    // the indenter sinks as the gel drains under the held force (creep)
+    let end = forced.last().unwrap();
+    let loaded = forced.iter().find(|r| (r["time"] - 0.3).abs() < 1e-9).unwrap();
+    eprintln!("u_n: {:.5e} m when loaded, {:.5e} m at t = {} s", loaded["u_n"], end["u_n"], end["time"]);
+    assert!(end["u_n"] > loaded["u_n"]);
+}
+
+#[test]
+fn force_control_jacobian_matches_finite_differences() {
+    // friction, poroelasticity and the depth unknown: 4 mm elements, two
+    // steps of each stage
+    let s = frictional_relaxation(FORCE);
+    let s = edit(&s, "h_min = 2.0e-3", "h_min = 4.0e-3");
+    let s = edit(&edit(&s, "until = 0.3\nsteps = 6", "until = 0.3\nsteps = 2"), "until = 1.9666667\nsteps = 4", "until = 1.9666667\nsteps = 2");
+    // no hold: its first iterate starts ON the switch between stick and
+    // slip (every slipping node has λ_t = ±μ λ_n and no slip yet), where
+    // differences straddle the two branches (measured 6.7e-4 there, and
+    // 5.6e-5 for the elastic stick, tests/elastic_stick.rs)
+    let s = edit(&s, "[[time.stage]]                # relaxation, log-spaced\nuntil = 12.0\nsteps = 6\nspacing = \"geometric\"\nfirst_step = 1.0e-5\n", "");
+    let (ratios, text) = fd_jacobian_check("force_jac", &s);
+    assert!(ratios.len() >= 10, "expected the Newton iterates: {text}");
+    // PETSc: O(1e-8) means correct (tests/parallel.rs); the friction rows: at most 1.6e-9
+    for r in &ratios {
+        assert!(*r < 1e-6, "||J - Jfd||/||J|| = {r}: {ratios:?}");
+    }
+}
+
+#[test]
+fn two_ranks_reproduce_one_rank_under_force_control() {
+    let s = frictional_relaxation(FORCE);
+    let one = history(&run_scene("force_1rank", &s, 1, &[]));
+    let two = history(&run_scene("force_2ranks", &s, 2, &[]));
+    assert_eq!(one.len(), two.len());
+    // (not n_stick and the iteration counts: see above, the hold starts on
+    // the switch between stick and slip)
+    compare(&one, &two, &["u_n", "F_n", "F_s", "n_contact", "a_left", "a_right", "p_min", "p_max"]);
+}
+
+/// Every column `keys` equal to 1e-8 relative (tests/parallel.rs).
+fn compare(one: &[HashMap<String, f64>], two: &[HashMap<String, f64>], keys: &[&str]) {
+    for (a, b) in one.iter().zip(two) {
+        for k in keys {
+            assert!((a[*k] - b[*k]).abs() <= 1e-8 * a[*k].abs().max(1e-12), "t = {}: {k} {} (1 rank) vs {} (2 ranks)", a["time"], a[*k], b[*k]);
+        }
+    }
+}
