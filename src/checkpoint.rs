@@ -105,6 +105,8 @@ pub fn node_order(dofs: &DofMap) -> Vec<i32> {
     // the plate's unknown is also in node_dofs, once per plate node; once
     // more here, so that it is stored even if no node carried it
     order.extend(dofs.plate.map(|(g, _)| g));
+    // and the indenter's depth under force control
+    order.extend(dofs.indenter);
     order
 }
 

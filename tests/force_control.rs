@@ -145,3 +145,54 @@ fn compare(one: &[HashMap<String, f64>], two: &[HashMap<String, f64>], keys: &[&
         }
     }
 }
+
+/// configs/slide_steady.toml (u_n = 3 mm, 0.7 mm/s, solved in the
+/// indenter's frame) on the small domain, with mu = 0.2, under `load`.
+fn steady(load: &str) -> String {
+    let s = small_indent_mesh(&config("slide_steady.toml"));
+    edit(&s, "depth = [[0.0, 3.0e-3]]", &format!("{load}\nfriction = 0.2"))
+}
+
+fn steady_state(out: &std::path::Path) -> serde_json::Value {
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    run["steady_state"].clone()
+}
+
+#[test]
+fn steady_sliding_at_a_fixed_force_is_the_depth_controlled_state_with_eq_19() {
+    let by_depth = steady_state(&run_scene("steady_depth", &steady("depth = [[0.0, 3.0e-3]]"), 1, &[]));
+    let f = by_depth["F_n"].as_f64().unwrap();
+    let load = format!("force = [[0.0, {f:e}]]");
+    let out = run_scene("steady_force", &steady(&load), 1, &[]);
+    let by_force = steady_state(&out);
+    let num = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
+    eprintln!("steady at F_n = {f:.6} N/m: u_n = {:.9e} m, F_s = {:.6} (depth control {:.6}), a/a_0 = {:.4}, Pe_1 = {:.4}", num(&by_force, "u_n"), num(&by_force, "F_s"), num(&by_depth, "F_s"), num(&by_force, "a_over_a0"), num(&by_force, "Pe_1"));
+    // the same state: the depth it finds is the one prescribed
+    assert!((num(&by_force, "u_n") - 3.0e-3).abs() < 1e-6 * 3.0e-3, "u_n = {}", num(&by_force, "u_n"));
+    for k in ["F_n", "F_s", "a_left", "a_right"] {
+        assert!((num(&by_force, k) - num(&by_depth, k)).abs() < 1e-6 * num(&by_depth, k).abs(), "{k}: {} (force) vs {} (depth)", num(&by_force, k), num(&by_depth, k));
+    }
+    // eq. 19: a/a_0 with a_0 the drained Hertz half-width under F_n (eq. 9),
+    // Pe_1 = V_s a / (4 D (a/a_0)^2), D = 9.04e-7 m^2/s (eq. 6)
+    let a = 0.5 * (num(&by_force, "a_left") + num(&by_force, "a_right"));
+    let a0 = Hertz { radius: R, shear_modulus: G, poisson: 0.28 }.half_width(f);
+    let d = 9.9e-9 / 1.0e3 * 2.0 * G * 0.72 / 0.44;
+    assert!((num(&by_force, "a_over_a0") - a / a0).abs() < 1e-12, "a/a_0");
+    assert!((num(&by_force, "Pe_1") - 0.7e-3 * a / (4.0 * d * (a / a0).powi(2))).abs() < 1e-9, "Pe_1");
+    assert!(by_depth["a_over_a0"].is_null(), "no a_0 at a fixed depth");
+    // one rank against two
+    let two = steady_state(&run_scene("steady_force_2", &steady(&load), 2, &[]));
+    for k in ["u_n", "F_n", "F_s", "a_left", "a_right"] {
+        assert!((num(&two, k) - num(&by_force, k)).abs() <= 1e-8 * num(&by_force, k).abs(), "{k}: {} (2 ranks) vs {}", num(&two, k), num(&by_force, k));
+    }
+}
+
+#[test]
+fn steady_force_control_jacobian_matches_finite_differences() {
+    let s = edit(&steady("force = [[0.0, 60.0]]"), "h_min = 2.0e-3", "h_min = 4.0e-3");
+    let (ratios, text) = fd_jacobian_check("steady_force_jac", &s);
+    assert!(ratios.len() >= 3, "expected the Newton iterates: {text}");
+    for r in &ratios {
+        assert!(*r < 1e-6, "||J - Jfd||/||J|| = {r}: {ratios:?}");
+    }
+}

@@ -50,7 +50,12 @@ const DEPTH_RAMP: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
 /// one element's sliding would be).
 pub fn frame(scene: &Scene) -> Option<Frame> {
     let (ind, st) = (scene.indenter.as_ref()?, scene.steady.as_ref()?);
-    let (time, depth) = *ind.depth.points.last()?;
+    // under force control the depth is an unknown, and the loads are read
+    // at the end of the force program
+    let (time, depth) = match &ind.force {
+        Some(force) => (force.points.last()?.0, 0.0),
+        None => *ind.depth.points.last()?,
+    };
     Some(Frame::Comoving { vx: ind.direction * st.velocity, tau: scene.mesh.h_min / st.velocity, depth, time, supg: st.supg })
 }
 
@@ -77,14 +82,23 @@ pub fn comoving_scene(scene: &Scene) -> Scene {
 }
 
 /// Solve F(U) = 0 from `u` (updated in place): straight to the depth, or,
-/// when that fails, through `DEPTH_RAMP`.
+/// when that fails, through `DEPTH_RAMP` (of the force, under force
+/// control).
 fn solve(snes: &mut NonlinearSolver, sim: &Rc<RefCell<Simulation>>, u: &mut Vector, world: &SimpleCommunicator) -> Result<(SolveReport, usize), Error> {
-    let Some(Frame::Comoving { depth, .. }) = frame(&sim.borrow().disc.scene) else { unreachable!("a steady scene") };
-    let set_depth = |d: f64| {
-        if let Frame::Comoving { depth, .. } = &mut sim.borrow_mut().disc.frame {
-            *depth = d;
+    let Some(Frame::Comoving { depth, time, .. }) = frame(&sim.borrow().disc.scene) else { unreachable!("a steady scene") };
+    let force = sim.borrow().disc.scene.indenter.as_ref().and_then(|i| i.force.as_ref()).map(|f| f.value(time));
+    // the fraction f of the load: the depth, or the force
+    let set_depth = |f: f64| {
+        let mut s = sim.borrow_mut();
+        if let (Some(force), Some(ind)) = (force, s.disc.scene.indenter.as_mut()) {
+            ind.force = Some(crate::scene::Program::constant(f * force));
+        }
+        if let Frame::Comoving { depth: d, .. } = &mut s.disc.frame {
+            *d = f * depth;
         }
     };
+    // Newton must start in contact under force control (seed_depth)
+    sim.borrow().disc.seed_depth(u)?;
     let mut start = u.duplicate()?;
     start.copy_from(u)?;
     let report = snes.solve(u)?;
@@ -102,7 +116,7 @@ fn solve(snes: &mut NonlinearSolver, sim: &Rc<RefCell<Simulation>>, u: &mut Vect
     u.copy_from(&start)?;
     let mut last = report;
     for f in DEPTH_RAMP {
-        set_depth(f * depth);
+        set_depth(f);
         last = snes.solve(u)?;
         if !last.converged {
             return Err(format!(
@@ -211,6 +225,15 @@ fn steady_state(
     let d = scene.material.diffusivity();
     let a = 0.5 * (contact.a_left + contact.a_right);
     let velocity = vx.abs();
+    // at a fixed normal force, the paper's eq. 19: Pe_1 = V_s a / (4 D
+    // (a/a_0)^2), a_0 the long-term (drained) Hertz half-width under F_n;
+    // at a fixed depth a/a_0 is not defined and Pe_1 = V_s a / (4 D)
+    let ind = scene.indenter.as_ref().expect("a steady scene has an indenter");
+    let a_over_a0 = ind.is_force_controlled().then(|| {
+        let hertz = crate::analytic::Hertz { radius: ind.radius, shear_modulus: scene.material.shear_modulus(), poisson: scene.material.poisson_ratio() };
+        a / hertz.half_width(contact.normal_force)
+    });
+    let pe_1 = velocity * a / (4.0 * d * a_over_a0.map_or(1.0, |r| r * r));
     serde_json::json!({
         "method": "comoving",
         "velocity": velocity,
@@ -219,7 +242,9 @@ fn steady_state(
         "a_left": contact.a_left,
         "a_right": contact.a_right,
         "Vs_a_over_D": velocity * a / d,
-        "Pe_1": velocity * a / (4.0 * d),
+        "Pe_1": pe_1,
+        "a_over_a0": a_over_a0,
+        "u_n": contact.depth,
         "snes_iterations": report.iterations,
         "linear_iterations": report.linear_iterations,
         "snes_reason": report.snes_reason,
