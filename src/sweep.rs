@@ -47,7 +47,10 @@ struct SweepFile {
     /// "transient" (indent, then slide `distance` in `steps`).
     method: Option<Spanned<String>>,
     /// Indentation depths u_n, m.
-    depths: Spanned<Vec<f64>>,
+    depths: Option<Spanned<Vec<f64>>>,
+    /// Normal forces F_n, N/m, in place of depths (force control; steady
+    /// sliding in the indenter's frame only).
+    forces: Option<Spanned<Vec<f64>>>,
     /// Sliding velocities V_s, m/s.
     velocities: Spanned<Vec<f64>>,
     /// Coulomb coefficients (default: the base scene's).
@@ -87,7 +90,7 @@ enum Program {
     Relaxation { hold: f64, steps: usize, first_step: f64, ratio_at: f64 },
 }
 
-const PLOTS: [&str; 5] = ["Fs_vs_Vs", "Fs_vs_us", "profiles", "relaxation", "plateau_vs_mu"];
+const PLOTS: [&str; 6] = ["Fs_vs_Vs", "Fs_vs_us", "profiles", "relaxation", "plateau_vs_mu", "friction_vs_Pe1"];
 
 /// A validated sweep.
 struct Sweep {
@@ -95,7 +98,10 @@ struct Sweep {
     /// Steady sliding solved in the indenter's frame (no distance, steps,
     /// tail: one state per case).
     comoving: bool,
+    /// The grid's loads: depths u_n (m), or normal forces F_n (N/m) when
+    /// `forces`.
     depths: Vec<f64>,
+    forces: bool,
     velocities: Vec<f64>,
     frictions: Option<Vec<f64>>,
     distance: f64,
@@ -126,12 +132,17 @@ struct Outcome {
     /// relaxation: F_s/F_s(0) and F_n/F_n(0) at `ratio_at` after their holds began.
     fs_ratio_at: f64,
     fn_ratio_at: f64,
+    /// The depth at the end (found under force control), m.
+    u_n: f64,
+    /// Pe_1 (eq. 19): run.json's for a steady state in the indenter's
+    /// frame (with a/a_0 under force control), else V a / (4 D).
+    pe_1: f64,
 }
 
 impl Outcome {
     fn none() -> Outcome {
         let n = f64::NAN;
-        Outcome { f_s: n, f_n: n, a_left: n, a_right: n, fs_hold: n, fs_ratio: n, fs_t_half: n, fn_hold: n, fn_ratio: n, fn_t_half: n, fs_ratio_at: n, fn_ratio_at: n }
+        Outcome { f_s: n, f_n: n, a_left: n, a_right: n, fs_hold: n, fs_ratio: n, fs_t_half: n, fn_hold: n, fn_ratio: n, fn_t_half: n, fs_ratio_at: n, fn_ratio_at: n, u_n: n, pe_1: n }
     }
 }
 
@@ -159,7 +170,8 @@ impl Case {
     }
     /// Everything that identifies the case (progress lines, errors).
     fn full_label(&self, s: &Sweep) -> String {
-        let mut l = format!("u_n = {:.2} mm, V_s = {:.4e} mm/s", self.depth * 1e3, self.velocity * 1e3);
+        let load = if s.forces { load_label(s, self.depth) } else { format!("u_n = {:.2} mm", self.depth * 1e3) };
+        let mut l = format!("{load}, V_s = {:.4e} mm/s", self.velocity * 1e3);
         if s.frictions.is_some() {
             l.push_str(&format!(", mu = {}", self.friction));
         }
@@ -176,7 +188,7 @@ impl Case {
             parts.push(s.variants[self.variant].label.clone());
         }
         if s.depths.len() > 1 {
-            parts.push(format!("u_n = {} mm", self.depth * 1e3));
+            parts.push(load_label(s, self.depth));
         }
         if s.velocities.len() > 1 {
             parts.push(format!("V_s = {} mm/s", self.velocity * 1e3));
@@ -185,9 +197,18 @@ impl Case {
             parts.push(format!("mu = {}", self.friction));
         }
         if parts.is_empty() {
-            parts.push(format!("u_n = {} mm, V_s = {} mm/s", self.depth * 1e3, self.velocity * 1e3));
+            parts.push(format!("{}, V_s = {} mm/s", load_label(s, self.depth), self.velocity * 1e3));
         }
         parts.join(", ")
+    }
+}
+
+/// A grid load as the legends say it: a depth, or a force.
+fn load_label(s: &Sweep, load: f64) -> String {
+    if s.forces {
+        format!("F_n = {load} N/m")
+    } else {
+        format!("u_n = {} mm", load * 1e3)
     }
 }
 
@@ -213,11 +234,22 @@ fn comoving(c: &Checker, f: &SweepFile) -> Result<bool, ConfigError> {
 }
 
 fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
-    let depths = c.list("depths", &f.depths, |d| d > 0.0, "> 0 (m)")?;
     let velocities = c.list("velocities", &f.velocities, |v| v > 0.0, "> 0 (m/s)")?;
     let frictions = f.frictions.as_ref().map(|m| c.list("frictions", m, |m| m >= 0.0, ">= 0 (Coulomb coefficients)")).transpose()?;
     let comoving = comoving(c, f)?;
-    let required = |key: &str| c.error(key, f.depths.span(), "is required for method = \"transient\" and program = \"relaxation\"".into());
+    let (depths, forces) = match (&f.depths, &f.forces) {
+        (Some(d), None) => (c.list("depths", d, |d| d > 0.0, "> 0 (m)")?, false),
+        (None, Some(v)) => {
+            if !comoving {
+                return c.err("forces", v.span(), "is only for steady sliding solved in the indenter's frame (program = \"steady\", method = \"comoving\"); the transient programs indent at 10 mm/s to a depth".into());
+            }
+            (c.list("forces", v, |x| x > 0.0, "> 0 (N/m, the normal force held)")?, true)
+        }
+        (Some(_), Some(v)) => return c.err("forces", v.span(), "and depths are two ways to load the indenter: give one".into()),
+        (None, None) => return c.err("depths", f.velocities.span(), "is required (m), or forces (N/m) for steady sliding at a fixed normal force".into()),
+    };
+    let load_span = f.depths.as_ref().or(f.forces.as_ref()).expect("one of them").span();
+    let required = |key: &str| c.error(key, load_span.clone(), "is required for method = \"transient\" and program = \"relaxation\"".into());
     let (distance, steps) = if comoving {
         (0.0, 0)
     } else {
@@ -232,7 +264,7 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
             Some(c.number("first_slide_step", h, |h| h > 0.0 && h < most, &format!("in (0, distance/steps = {}) (m)", show(most)))?)
         }
     };
-    let program = if comoving { Program::Steady { tail: 0.0 } } else { program(c, f, distance)? };
+    let program = if comoving { Program::Steady { tail: 0.0 } } else { program(c, f, distance, load_span)? };
     let plots = plots(c, f.plots.as_ref(), program, comoving)?;
     if let (true, Some(p)) = (comoving, f.plots.as_ref()) {
         if p.get_ref().iter().any(|n| n == "Fs_vs_us") {
@@ -252,17 +284,17 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
             variants(c, "variant", v)?
         }
     };
-    Ok(Sweep { program, comoving, depths, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
+    Ok(Sweep { program, comoving, depths, forces, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
 }
 
 /// The loading program and its keys (each refused under the other program).
-fn program(c: &Checker, f: &SweepFile, distance: f64) -> Result<Program, ConfigError> {
+fn program(c: &Checker, f: &SweepFile, distance: f64, load_span: std::ops::Range<usize>) -> Result<Program, ConfigError> {
     let name = match &f.program {
         None => "steady",
         Some(p) => c.choice("program", p, &["steady", "relaxation"])?,
     };
     // where a missing key of the program is reported
-    let here = f.program.as_ref().map_or(f.depths.span(), |p| p.span());
+    let here = f.program.as_ref().map_or(load_span, |p| p.span());
     if name == "steady" {
         let only = "program = \"relaxation\"";
         c.only_for("hold", &f.hold, false, only)?;
@@ -379,9 +411,21 @@ fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene)
 /// fine band around the contact that reaches further into the wake.
 fn comoving_case(t: &mut toml::Table, s: &Sweep, c: &Case) -> Result<(), String> {
     t.remove("time");
+    let number = |k: &str| t.get("material").and_then(|m| m.get(k)).and_then(|v| v.as_float()).ok_or(format!("the base scene has no material.{k}"));
+    let (g, nu) = (number("shear_modulus")?, number("poisson_ratio")?);
     let ind = t.get_mut("indenter").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [indenter]")?;
     let radius = ind.get("radius").and_then(|v| v.as_float()).unwrap_or(0.03);
-    ind.insert("depth".into(), value(vec![[0.0, c.depth]]));
+    // the depth whose chord is the drained Hertz contact of the force
+    // (eq. 9, a^2 = 2 R depth): where the contact can reach
+    let reach_depth = if s.forces {
+        ind.remove("depth");
+        ind.insert("force".into(), value(vec![[0.0, c.depth]]));
+        let a = crate::analytic::Hertz { radius, shear_modulus: g, poisson: nu }.half_width(c.depth);
+        a * a / (2.0 * radius)
+    } else {
+        ind.insert("depth".into(), value(vec![[0.0, c.depth]]));
+        c.depth
+    };
     ind.remove("shear");
     ind.remove("window");
     for k in ["steady_distance", "steady_tolerance", "stop_at_steady"] {
@@ -396,7 +440,7 @@ fn comoving_case(t: &mut toml::Table, s: &Sweep, c: &Case) -> Result<(), String>
     let h = mesh.get("h_min").and_then(|v| v.as_float()).unwrap_or(1e-3);
     // ahead R/6, behind R (where the gel re-swells after the contact has
     // passed): widening it to 2R moves F_s by 5e-6 (VERIFICATION.md)
-    let reach = contact_reach(radius, c.depth, h);
+    let reach = contact_reach(radius, reach_depth, h);
     let (ahead, behind) = (reach + radius / 6.0, reach + radius);
     let band = if left { [x0 - ahead, x0 + behind] } else { [x0 - behind, x0 + ahead] };
     mesh.insert("fine_x".into(), value(band));
@@ -438,7 +482,10 @@ fn outcome(c: &Case, s: &Sweep) -> Outcome {
         Program::Steady { .. } if s.comoving => {
             if let Some(r) = h.rows.first() {
                 (o.f_s, o.f_n, o.a_left, o.a_right) = (r[cs], r[cn], r[cl], r[cr]);
+                o.u_n = h.col("u_n").map_or(f64::NAN, |k| r[k]);
             }
+            let run = std::fs::read_to_string(c.dir.join("out/run.json")).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+            o.pe_1 = run.and_then(|r| r["steady_state"]["Pe_1"].as_f64()).unwrap_or(f64::NAN);
         }
         Program::Steady { tail } => {
             // the case's sliding program ends at `distance`
@@ -509,7 +556,8 @@ fn build_cases(checker: &Checker, f: &SweepFile, s: &Sweep, base: &toml::Table, 
             for &velocity in &s.velocities {
                 for &friction in &frictions {
                     let mu = if s.frictions.is_some() { format!("_mu{friction}") } else { String::new() };
-                    let dir = out.join(format!("{prefix}un{:.3}mm_v{:.4e}{mu}", depth * 1e3, velocity));
+                    let load = if s.forces { format!("Fn{depth:.3}") } else { format!("un{:.3}mm", depth * 1e3) };
+                    let dir = out.join(format!("{prefix}{load}_v{velocity:.4e}{mu}"));
                     let mut c = Case { variant: vi, depth, velocity, friction, dir, material: [0.0; 3], status: "pending".into(), outcome: Outcome::none(), wall: 0.0 };
                     let (text, scene) = case_scene(base, s, &c).map_err(|e| match &f.variant {
                         // the variant made the case's scene, or else the base scene did
@@ -593,12 +641,15 @@ fn write_results(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
     let mut csv = String::from("variant,u_n,V_s,mu,F_s,F_n,a_left,a_right,Pe_1,Fs_hold,Fs_ratio,Fs_t_half,Fn_hold,Fn_ratio,Fn_t_half,Fs_ratio_at,Fn_ratio_at,wall_seconds,status\n");
     for c in cases {
         let o = &c.outcome;
-        // the Peclet number Pe_1 = V a / (4 D) (paper eq. 19)
-        let pe = c.velocity * 0.5 * (o.a_left + o.a_right) / (4.0 * c.material[2]);
+        // the Peclet number Pe_1 = V a / (4 D) (paper eq. 19), or the
+        // steady solve's, with a/a_0 under force control
+        let pe = if o.pe_1.is_finite() { o.pe_1 } else { c.velocity * 0.5 * (o.a_left + o.a_right) / (4.0 * c.material[2]) };
+        // the depth: prescribed, or found under force control
+        let u_n = if s.forces { o.u_n } else { c.depth };
         csv.push_str(&format!(
             "{},{:.6e},{:.6e},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.4e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.2},{}\n",
             s.variants[c.variant].label.replace(',', ";"),
-            c.depth,
+            u_n,
             c.velocity,
             c.friction,
             o.f_s,
@@ -626,10 +677,43 @@ fn write_results(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
             "profiles" => plot_profiles(out, cases, s)?,
             "relaxation" => plot_relaxation(out, cases, s)?,
             "plateau_vs_mu" => plot_plateau(out, cases, s)?,
+            "friction_vs_Pe1" => plot_friction_vs_pe1(out, cases, s)?,
             _ => unreachable!("validated"),
         }
     }
     Ok(())
+}
+
+/// The form of the paper's Fig. 1b (Delavoipière et al. 2018): the
+/// friction coefficient F_s/F_n of steady sliding against Pe_1 (eq. 19),
+/// one curve per variant and load; at a fixed normal force Pe_1 has the
+/// contact's a/a_0.
+fn plot_friction_vs_pe1(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
+    let mut plot = Plot {
+        title: "Steady friction coefficient against the Peclet number".into(),
+        x_label: "Pe_1 = V_s a / (4 D (a/a_0)^2)".into(),
+        y_label: "F_s / F_n".into(),
+        log_x: true,
+        log_y: false,
+        series: Vec::new(),
+        vlines: Vec::new(),
+        annotations: Vec::new(),
+        notes: Vec::new(),
+    };
+    for ((vi, load), group) in groups(cases, |c| (c.variant, um(c.depth))) {
+        let mut xy: Vec<(f64, f64)> = group.iter().map(|c| (c.outcome.pe_1, c.outcome.f_s / c.outcome.f_n)).filter(|p| p.0.is_finite() && p.0 > 0.0 && p.1.is_finite()).collect();
+        // without a steady solve's Pe_1 (transient sweeps): V a / (4 D)
+        if xy.is_empty() {
+            xy = group.iter().map(|c| (c.velocity * 0.5 * (c.outcome.a_left + c.outcome.a_right) / (4.0 * c.material[2]), c.outcome.f_s / c.outcome.f_n)).filter(|p| p.0.is_finite() && p.0 > 0.0 && p.1.is_finite()).collect();
+        }
+        xy.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut label = load_label(s, load as f64 * 1e-6);
+        if s.variants.len() > 1 {
+            label = format!("{}, {label}", s.variants[vi].label);
+        }
+        plot.series.push(Series { label, points: xy, dashed: false, markers: true, line: true, colour: None });
+    }
+    write_atomically(&out.join("friction_vs_Pe1.svg"), plot.render().as_bytes())
 }
 
 /// Cases grouped by a key, in first-seen order.

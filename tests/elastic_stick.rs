@@ -73,6 +73,16 @@ fn the_plateau_at_mu_001_grows_with_the_elastic_slip() {
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let gamma = v["scene"]["indenter"]["elastic_slip"].as_f64().unwrap_or_else(|| panic!("elastic_slip in run.json: {json}"));
     assert!((gamma - 0.005 * 0.029 / 15.0).abs() < 1e-12 * gamma, "gamma_crit = {gamma}");
+    // ... or of the whole top (slip_surface = "top", when the model's slave
+    // surface is all of it): 0.005 x 0.6 m / n_x, with n_x from plan
+    let dir = workdir("stick_top");
+    std::fs::write(dir.join("scene.toml"), relaxation("slip_tolerance = 0.005\nslip_surface = \"top\"\n")).unwrap();
+    let o = porocontact(1, &["plan", dir.join("scene.toml").to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let nx: f64 = text.split("mesh: ").nth(1).and_then(|t| t.split(' ').next()).and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("{text}"));
+    let line = text.lines().find(|l| l.contains("gamma_crit = ")).unwrap_or_else(|| panic!("{text}"));
+    let top: f64 = line.split("gamma_crit = ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!((top - 0.005 * 0.6 / nx).abs() < 1e-4 * top, "{line} against 0.005 x 0.6 m / {nx}");
     let run = |name: &str, stick: &str| plateau(&history(&run_scene(name, &relaxation(&format!("{stick}{window}")), 1, &[])));
     let plateaus = [run("stick_ladder_exact", ""), plateau(&history(&default)), run("stick_ladder_1e-4", "elastic_slip = 1.0e-4\n")];
     eprintln!("F_s(end)/F_s(0) with exact stick, gamma_crit = {gamma:e} m (ABAQUS's default here), 1e-4 m: {plateaus:?}");

@@ -196,3 +196,41 @@ fn steady_force_control_jacobian_matches_finite_differences() {
         assert!(*r < 1e-6, "||J - Jfd||/||J|| = {r}: {ratios:?}");
     }
 }
+
+#[test]
+fn a_force_sweep_draws_the_friction_coefficient_against_pe_1() {
+    // the form of the paper's Fig. 1b: steady sliding at F_n = 60 N/m,
+    // three velocities, on the small domain; each case starts from the one
+    // before it (run --guess, the depth unknown included)
+    let dir = workdir("sweep_forces");
+    std::fs::write(dir.join("base.toml"), small_indent_mesh(&config("slide.toml"))).unwrap();
+    std::fs::write(dir.join("sweep.toml"), "base = \"base.toml\"\nforces = [60.0]\nvelocities = [5.0e-5, 7.0e-4, 1.0e-1]\nplots = [\"friction_vs_Pe1\"]\n").unwrap();
+    let out = dir.join("out");
+    let o = porocontact(1, &["sweep", dir.join("sweep.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<HashMap<&str, f64>> = lines.map(|l| header.iter().copied().zip(l.split(',').map(|v| v.parse().unwrap_or(f64::NAN))).collect()).collect();
+    assert_eq!(rows.len(), 3);
+    let d = 9.9e-9 / 1.0e3 * 2.0 * G * 0.72 / 0.44;
+    let a0 = Hertz { radius: R, shear_modulus: G, poisson: 0.28 }.half_width(60.0);
+    for r in &rows {
+        // the force is held; the depth is what the sliding needs
+        assert!((r["F_n"] - 60.0).abs() < 1e-6 * 60.0, "F_n = {}", r["F_n"]);
+        let a = 0.5 * (r["a_left"] + r["a_right"]);
+        let pe = r["V_s"] * a / (4.0 * d * (a / a0).powi(2));
+        assert!((r["Pe_1"] - pe).abs() < 1e-3 * pe, "Pe_1 = {} against eq. 19's {pe}", r["Pe_1"]);
+    }
+    // faster sliding is less drained: stiffer, so a shallower depth holds the force
+    assert!(rows[0]["u_n"] > rows[1]["u_n"] && rows[1]["u_n"] > rows[2]["u_n"], "u_n: {} {} {}", rows[0]["u_n"], rows[1]["u_n"], rows[2]["u_n"]);
+    let guess: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("Fn60.000_v7.0000e-4/out/run.json")).unwrap()).unwrap();
+    assert!(guess["steady_state"]["initial_guess"].as_str().unwrap().ends_with("Fn60.000_v5.0000e-5/out"));
+    let svg = std::fs::read_to_string(out.join("friction_vs_Pe1.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("<polyline") && svg.contains("F_n = 60 N/m"));
+    // forces are for the steady state in the indenter's frame only
+    std::fs::write(dir.join("bad.toml"), "base = \"base.toml\"\nprogram = \"relaxation\"\nforces = [60.0]\nvelocities = [1e-3]\ndistance = 0.002\nsteps = 4\nhold = 10.0\n").unwrap();
+    let o = porocontact(1, &["sweep", dir.join("bad.toml").to_str().unwrap(), "--out", dir.join("bad").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("`forces`: is only for steady sliding"), "{}", String::from_utf8_lossy(&o.stderr));
+}

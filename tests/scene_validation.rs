@@ -106,6 +106,8 @@ fn a_bad_elastic_slip_is_refused() {
     rejected("slip_both", &with("friction = 0.01\nelastic_slip = 1.0e-6\nslip_tolerance = 0.005"), &["`indenter.slip_tolerance`", "give one"]);
     rejected("slip_negative", &with("friction = 0.01\nelastic_slip = -1.0e-6"), &["`indenter.elastic_slip`", "value -1e-6", "> 0 (m"]);
     rejected("tolerance_above_one", &with("friction = 0.01\nslip_tolerance = 2.0"), &["`indenter.slip_tolerance`", "value 2", "in (0, 1)"]);
+    rejected("surface_without_tolerance", &with("friction = 0.01\nelastic_slip = 1.0e-6\nslip_surface = \"top\""), &["`indenter.slip_surface`", "needs indenter.slip_tolerance"]);
+    rejected("bad_surface", &with("friction = 0.01\nslip_tolerance = 0.005\nslip_surface = \"bottom\""), &["`indenter.slip_surface`", "window, top"]);
     let steady = config("slide_steady.toml");
     let steady = edit(&steady, "[indenter]", "[indenter]\nfriction = 0.1\nelastic_slip = 1.0e-6");
     rejected("slip_steady", &steady, &["`indenter.elastic_slip`", "not for a steady scene", "every contact node slips"]);

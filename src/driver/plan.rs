@@ -93,7 +93,13 @@ pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
             ind.window[1],
             ind.complementarity
         );
-        println!("  depth u_n(t): {:?}", ind.depth.points);
+        match &ind.force {
+            Some(force) => println!("  force F_n(t): {:?} N/m (force control: the depth is an unknown)", force.points),
+            None => println!("  depth u_n(t): {:?}", ind.depth.points),
+        }
+        if let Some(gamma) = ind.elastic_slip {
+            println!("  stick: elastic (ABAQUS's penalty), gamma_crit = {gamma:.4e} m{}", ind.slip_tolerance.map(|f| format!(" ({f} of the contact surface's average element length)")).unwrap_or_default());
+        }
         println!("  shear u_s(t): {:?} (direction {})", ind.shear.points, if ind.direction < 0.0 { "left" } else { "right" });
     }
     println!(

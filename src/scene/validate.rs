@@ -446,6 +446,9 @@ impl raw::Indenter {
     /// 0.005). Returns (γ_crit, the fraction if given as one).
     fn stick(&self, c: &Checker, friction: f64, mesh: &MeshSpec, window: [f64; 2]) -> Result<(Option<f64>, Option<f64>), SceneError> {
         let (key, v) = match (&self.elastic_slip, &self.slip_tolerance) {
+            (None, None) if self.slip_surface.is_some() => {
+                return c.err("indenter.slip_surface", self.slip_surface.as_ref().expect("given").span(), "needs indenter.slip_tolerance: it names the surface whose average element length the tolerance is a fraction of".into());
+            }
             (None, None) => return Ok((None, None)),
             (Some(_), Some(t)) => {
                 return c.err("indenter.slip_tolerance", t.span(), "and indenter.elastic_slip both give the elastic slip: give one (a length in m, or a fraction of the contact surface's average element length)".into());
@@ -453,6 +456,9 @@ impl raw::Indenter {
             (Some(v), None) => ("indenter.elastic_slip", v),
             (None, Some(t)) => ("indenter.slip_tolerance", t),
         };
+        if let (Some(s), None) = (&self.slip_surface, &self.slip_tolerance) {
+            return c.err("indenter.slip_surface", s.span(), "needs indenter.slip_tolerance: it names the surface whose average element length the tolerance is a fraction of".into());
+        }
         if friction <= 0.0 {
             return c.err(key, v.span(), format!("value {} needs indenter.friction > 0: the elastic slip is the stick of Coulomb friction, and a frictionless contact has no stick", show(*v.get_ref())));
         }
@@ -462,7 +468,15 @@ impl raw::Indenter {
         }
         let fraction = c.number(key, v, |f| f > 0.0 && f < 1.0, "in (0, 1) (a fraction of the average element length of the contact surface; ABAQUS's default is 0.005)")?;
         let xe = graded_axis(mesh.x[0], mesh.x[1], mesh.fine_x[0], mesh.fine_x[1], mesh.h_min, mesh.growth);
-        let Some(length) = mean_element_length(&xe, window) else {
+        // ABAQUS averages over "all contact elements in the model": the
+        // surface that can touch (the window), or the whole top if that is
+        // the slave surface of the model
+        let surface = match &self.slip_surface {
+            None => window,
+            Some(s) if c.choice("indenter.slip_surface", s, &["window", "top"])? == "top" => mesh.x,
+            Some(_) => window,
+        };
+        let Some(length) = mean_element_length(&xe, surface) else {
             return c.err(key, v.span(), format!("needs a contact surface: the window [{}, {}] holds no whole surface element", show(window[0]), show(window[1])));
         };
         Ok((Some(fraction * length), Some(fraction)))
