@@ -745,24 +745,27 @@ fn plot_fs_vs_vs(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         annotations: Vec::new(),
         notes: vec!["dotted: peak V_smax".into(), "dashed: paper's fit".into(), "2.18/(u_n + 1.03) mm/s".into()],
     };
-    let mut peaks = String::from("variant,u_n,V_smax,V_smax_paper_fit,Pe_1_at_peak\n");
+    let mut peaks = String::from(if s.forces { "variant,F_n,V_smax,V_smax_paper_fit,Pe_1_at_peak\n" } else { "variant,u_n,V_smax,V_smax_paper_fit,Pe_1_at_peak\n" });
     for ((vi, dep), group) in groups(cases, |c| (c.variant, um(c.depth))) {
         let depth = dep as f64 * 1e-6;
         let mut pts: Vec<(f64, f64, f64)> = group.iter().filter(|c| c.outcome.f_s.is_finite()).map(|c| (c.velocity * 1e3, c.outcome.f_s, 0.5 * (c.outcome.a_left + c.outcome.a_right))).collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
-        let mut label = format!("u_n = {:.1} mm", depth * 1e3);
+        let mut label = if s.forces { load_label(s, depth) } else { format!("u_n = {:.1} mm", depth * 1e3) };
         if s.variants.len() > 1 {
             label = format!("{}, {label}", s.variants[vi].label);
         }
-        let fit = 2.18 / (depth * 1e3 + 1.03);
+        // the paper's fit is in the depth; NaN draws no line at a fixed force
+        let fit = if s.forces { f64::NAN } else { 2.18 / (depth * 1e3 + 1.03) };
         if let Some(vp) = peak_velocity(&xy) {
             let a = pts.iter().map(|p| p.2).sum::<f64>() / pts.len().max(1) as f64;
             let d = group[0].material[2];
             peaks.push_str(&format!("{},{depth:.6e},{vp:.6e},{fit:.6e},{:.4e}\n", s.variants[vi].label.replace(',', ";"), vp * 1e-3 * a / (4.0 * d)));
             plot.vlines.push(VLine { x: vp, series: plot.series.len(), dashed: false });
         }
-        plot.vlines.push(VLine { x: fit, series: plot.series.len(), dashed: true });
+        if fit.is_finite() {
+            plot.vlines.push(VLine { x: fit, series: plot.series.len(), dashed: true });
+        }
         plot.series.push(Series { label, points: xy, dashed: false, markers: true, line: true, colour: None });
     }
     write_atomically(&out.join("peaks.csv"), peaks.as_bytes())?;

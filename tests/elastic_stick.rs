@@ -130,10 +130,17 @@ fn two_ranks_reproduce_one_rank_with_elastic_stick() {
     // gamma_crit, no slip yet), where the row is continuous and round-off
     // picks the branch, so the ranks can take another Newton path (3
     // iterations against 2 at one step, 6 sticking nodes against 8) to the
-    // same solution: F_s differs by 4e-8 relative at most (measured); 1e-6
-    // here. n_stick and the iteration counts are not compared.
+    // same solution, to Newton's tolerance, which is relative to the
+    // residual's scale, the normal force: F_s differs by 1.3e-9 F_n at most
+    // (measured; 1.1e-6 of the small F_s at the end). Forces within 1e-7
+    // F_n here, the contact within 1e-6; n_stick and the iteration counts
+    // are not compared.
+    let f_scale = one.iter().map(|r| r["F_n"]).fold(0.0, f64::max);
     for (a, b) in one.iter().zip(&two) {
-        for k in ["F_s", "F_n", "n_contact", "a_left", "a_right", "p_min", "p_max"] {
+        for k in ["F_s", "F_n"] {
+            assert!((a[k] - b[k]).abs() <= 1e-7 * f_scale, "t = {}: {k} {} (1 rank) vs {} (2 ranks)", a["time"], a[k], b[k]);
+        }
+        for k in ["n_contact", "a_left", "a_right", "p_min", "p_max"] {
             assert!((a[k] - b[k]).abs() <= 1e-6 * a[k].abs().max(1e-12), "t = {}: {k} {} (1 rank) vs {} (2 ranks)", a["time"], a[k], b[k]);
         }
     }

@@ -128,13 +128,13 @@ fn force_control_jacobian_matches_finite_differences() {
 
 #[test]
 fn two_ranks_reproduce_one_rank_under_force_control() {
-    let s = frictional_relaxation(FORCE);
+    // without the hold, whose first step starts on the switch between stick
+    // and slip (see above): then to tests/parallel.rs's 1e-8
+    let s = edit(&frictional_relaxation(FORCE), "[[time.stage]]                # relaxation, log-spaced\nuntil = 12.0\nsteps = 6\nspacing = \"geometric\"\nfirst_step = 1.0e-5\n", "");
     let one = history(&run_scene("force_1rank", &s, 1, &[]));
     let two = history(&run_scene("force_2ranks", &s, 2, &[]));
     assert_eq!(one.len(), two.len());
-    // (not n_stick and the iteration counts: see above, the hold starts on
-    // the switch between stick and slip)
-    compare(&one, &two, &["u_n", "F_n", "F_s", "n_contact", "a_left", "a_right", "p_min", "p_max"]);
+    compare(&one, &two, &["u_n", "F_n", "F_s", "n_contact", "n_stick", "a_left", "a_right", "p_min", "p_max", "newton_iterations"]);
 }
 
 /// Every column `keys` equal to 1e-8 relative (tests/parallel.rs).
