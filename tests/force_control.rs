@@ -234,3 +234,29 @@ fn a_force_sweep_draws_the_friction_coefficient_against_pe_1() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("`forces`: is only for steady sliding"), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn a_stopped_force_controlled_run_resumes_to_the_same_history() {
+    // the checkpoint carries the depth unknown: stop after step 8 (in the
+    // shear, the hook sends SIGTERM), resume, and compare with the run
+    // that went through (as tests/reliability.rs, 1e-10)
+    let s = frictional_relaxation(FORCE);
+    let reference = history(&run_scene("force_through", &s, 1, &[]));
+    let dir = workdir("force_stopped");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, &s).unwrap();
+    let out = dir.join("out");
+    let stopped = command(1).args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]).env("POROCONTACT_STOP_AFTER_STEP", "8").output().unwrap();
+    assert_eq!(stopped.status.code(), Some(128 + 15), "{}", String::from_utf8_lossy(&stopped.stderr));
+    assert_eq!(history(&out).len(), 8);
+    let resumed = porocontact(1, &["run", path.to_str().unwrap(), "--resume", out.to_str().unwrap()]);
+    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    let h = history(&out);
+    assert_eq!(h.len(), reference.len());
+    for k in ["u_n", "F_n", "F_s", "a_left", "a_right", "p_min", "p_max", "n_stick"] {
+        let scale = reference.iter().map(|r| r[k].abs()).fold(0.0, f64::max);
+        for (a, b) in reference.iter().zip(&h) {
+            assert!((a[k] - b[k]).abs() <= 1e-10 * scale + 1e-13, "{k} at t = {}: {} against {}", a["time"], a[k], b[k]);
+        }
+    }
+}
