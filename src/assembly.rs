@@ -94,6 +94,10 @@ pub struct ContactNode {
     pub gather: [u32; 4],
     /// ∫ N_i dΓ over the surface: contact pressure = lambda_n / weight.
     pub weight: f64,
+    /// A sealed contact's pressure node: global [p, q] (the node's pressure
+    /// and its drainage multiplier) and their positions in the gathered
+    /// array.
+    pub drain: Option<([i32; 2], [u32; 2])>,
 }
 
 /// The state of one contact node at a solution.
@@ -150,7 +154,7 @@ impl Discretization {
         let mut gathered: Vec<i32> = elem_dofs.iter().copied().filter(|&g| g != NONE).collect();
         for e in e0..e1 {
             mesh.element_nodes(e, &mut nodes);
-            gathered.extend(nodes.iter().flat_map(|&n| [dofs.contact_dof[n], dofs.contact_dof_t[n]]).filter(|&g| g != NONE));
+            gathered.extend(nodes.iter().flat_map(|&n| [dofs.contact_dof[n], dofs.contact_dof_t[n], dofs.drain_dof[n]]).filter(|&g| g != NONE));
         }
         gathered.extend(dofs.indenter);
         gathered.sort_unstable();
@@ -194,12 +198,17 @@ impl Discretization {
             debug_assert_eq!(j, nj - 1);
             let d = [dofs.node_dofs[n][0], dofs.node_dofs[n][1], g, dofs.contact_dof_t[n]];
             let pos = |g: i32| if g == NONE { u32::MAX } else { gathered.binary_search(&g).unwrap() as u32 };
+            let drain = (dofs.drain_dof[n] != NONE).then(|| {
+                let pq = [dofs.node_dofs[n][2], dofs.drain_dof[n]];
+                (pq, [pos(pq[0]), pos(pq[1])])
+            });
             contact.push(ContactNode {
                 node: n,
                 x_ref: mesh.node_coords(n),
                 dofs: d,
                 gather: [pos(d[0]), pos(d[1]), pos(d[2]), pos(d[3])],
                 weight: weights[i],
+                drain,
             });
         }
         Discretization {
@@ -283,6 +292,11 @@ impl Discretization {
                     rows.push(d);
                     cols.push(c);
                 }
+            }
+            if let Some(([p, q], _)) = cn.drain {
+                // in `drainage_entries` order
+                rows.extend([p, q, q]);
+                cols.extend([q, q, p]);
             }
         }
         (rows, cols)
@@ -465,6 +479,33 @@ fn force_control_entries(res: &[f64; 4], jac: &[f64; 16]) -> (f64, [f64; 9]) {
     (res[1], [depth_col[0], depth_col[1], depth_col[2], depth_col[3], jac[4], jac[5], jac[6], jac[7], jac[5]])
 }
 
+/// A sealed contact at one surface pressure node: zero flux while the node
+/// is in contact, p = 0 while it is free, switching with the contact set
+/// of the normal NCP (`active`: λ_n - c_n g > 0), so the two agree at
+/// every Newton iterate.
+///
+/// The drained top has no pressure unknown; a sealed one keeps it at the
+/// nodes the indenter can reach, with a drainage multiplier q: the flux
+/// that leaves through the surface, added to the node's mass-balance row
+/// (in that row's scaled units), and a row that picks the condition,
+///
+/// ```text
+/// R_p += q
+/// R_q  = q        in contact (no flux: the natural condition)
+///      = G p̂      free (p̂ = p / G the scaled unknown: p = 0, Pa)
+/// ```
+///
+/// Piecewise linear in (p̂, q), constant in the contact set: the Jacobian
+/// below is exact on each piece. Returns the residual entries [R_p, R_q]
+/// and the Jacobian values in `coo_pattern` order: (p, q), (q, q), (q, p).
+fn drainage_entries(active: bool, p_scaled: f64, q: f64, pressure_scale: f64) -> ([f64; 2], [f64; 3]) {
+    if active {
+        ([q, q], [1.0, 1.0, 0.0])
+    } else {
+        ([q, pressure_scale * p_scaled], [1.0, 0.0, pressure_scale])
+    }
+}
+
 /// ∫ N_i dΓ along the top surface for each node column i (the consistent
 /// nodal weights: a nodal force λ_i is a pressure λ_i / w_i).
 fn surface_weights(mesh: &Mesh) -> Vec<f64> {
@@ -548,7 +589,7 @@ impl Discretization {
             return;
         }
         for k in 0..self.contact.len() {
-            let (_, res, jac) = self.contact_node(k, time, dt, u, old);
+            let (state, res, jac) = self.contact_node(k, time, dt, u, old);
             if let Some(r) = residual.as_deref_mut() {
                 r.extend_from_slice(&res);
             }
@@ -559,6 +600,16 @@ impl Discretization {
                 let (r, j) = force_control_entries(&res, &jac);
                 if let Some(rv) = residual.as_deref_mut() {
                     rv.push(r);
+                }
+                if let Some(jv) = jacobian.as_deref_mut() {
+                    jv.extend_from_slice(&j);
+                }
+            }
+            if let Some((_, at)) = self.contact[k].drain {
+                let val = |i: u32| u.get(i as usize).copied().unwrap_or(0.0);
+                let (r, j) = drainage_entries(state.active, val(at[0]), val(at[1]), self.pressure_scale);
+                if let Some(rv) = residual.as_deref_mut() {
+                    rv.extend_from_slice(&r);
                 }
                 if let Some(jv) = jacobian.as_deref_mut() {
                     jv.extend_from_slice(&j);
@@ -600,6 +651,9 @@ impl Discretization {
             idx.extend_from_slice(&cn.dofs);
             if let Some((d, _)) = self.depth_unknown {
                 idx.push(d);
+            }
+            if let Some(([p, q], _)) = cn.drain {
+                idx.extend([p, q]);
             }
         }
         idx

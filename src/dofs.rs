@@ -62,6 +62,9 @@ pub struct DofMap {
     /// The tangential (friction) multiplier of each contact node; NONE
     /// everywhere for a frictionless interface.
     pub contact_dof_t: Vec<i32>,
+    /// Per node: the drainage multiplier of a sealed contact (a flux, in
+    /// the mass balance's scaled units), NONE elsewhere.
+    pub drain_dof: Vec<i32>,
     pub n_contact: usize,
     pub n_contact_t: usize,
     pub n_displacement: usize,
@@ -127,6 +130,16 @@ impl DofMap {
             scene.indenter.as_ref().is_some_and(|ind| j == nj - 1 && mesh.xn[i] >= ind.window[0] && mesh.xn[i] <= ind.window[1])
         };
         let frictional = scene.indenter.as_ref().is_some_and(|ind| ind.is_frictional());
+        // a sealed contact: the drained top's pressure nodes the indenter
+        // can reach keep their pressure unknown and get a drainage row
+        // (assembly::drainage_entries); corners keep their sides' condition
+        let sealed = |n: usize| {
+            scene.indenter.as_ref().is_some_and(|ind| ind.sealed) && has_pressure && (q1q1 || mesh.is_vertex(n)) && is_contact(n) && mesh.node_sides(n).all(|s| s == Side::Top)
+        };
+        for (n, p) in has_p.iter_mut().enumerate() {
+            *p |= sealed(n);
+        }
+        let mut drain_dof = vec![NONE; n_nodes];
         let mut contact_dof = vec![NONE; n_nodes];
         let mut contact_dof_t = vec![NONE; n_nodes];
         let mut n_contact = 0;
@@ -162,6 +175,10 @@ impl DofMap {
                     node_dofs[n][2] = next;
                     next += 1;
                     n_p += 1;
+                }
+                if sealed(n) {
+                    drain_dof[n] = next;
+                    next += 1;
                 }
                 if is_contact(n) {
                     contact_dof[n] = next;
@@ -209,6 +226,7 @@ impl DofMap {
             indenter,
             contact_dof,
             contact_dof_t,
+            drain_dof,
             n_contact,
             n_contact_t,
             n_displacement: n_u,

@@ -123,3 +123,15 @@ fn a_bad_force_program_is_refused() {
     rejected("negative_force", &edit(&r, depth, "force = [[0.0, 0.0], [0.3, -60.0]]"), &["`indenter.force`", "point 1 = [0.3, -60]", "must be > 0"]);
     rejected("zero_force_later", &edit(&r, depth, "force = [[0.0, 0.0], [0.3, 60.0], [1.0, 0.0]]"), &["`indenter.force`", "point 2 = [1, 0]", "not determined"]);
 }
+
+#[test]
+fn a_bad_sealed_contact_is_refused() {
+    let r = config("relax.toml");
+    let shear = "direction = \"left\"";
+    rejected("sealed_bad_value", &edit(&r, shear, &format!("{shear}\ndrainage = \"wet\"")), &["`indenter.drainage`", "drained, sealed"]);
+    let closed = edit(&r, "[boundary.top]\nsolid = \"free\"\nfluid = \"drained\"", "[boundary.top]\nsolid = \"free\"\nfluid = \"impermeable\"");
+    rejected("sealed_impermeable_top", &edit(&closed, shear, &format!("{shear}\ndrainage = \"sealed\"")), &["`indenter.drainage`", "needs boundary.top.fluid = \"drained\""]);
+    let e = config("indent_elastic.toml");
+    let depth = "depth = [[0.0, 0.0], [0.3, 3.0e-3], [1.0e6, 3.0e-3]]   # m: 10 mm/s to 3 mm, then held";
+    rejected("sealed_elastic", &edit(&e, depth, &format!("{depth}\ndrainage = \"sealed\"")), &["`indenter.drainage`", "needs material.model = \"poroelastic\""]);
+}

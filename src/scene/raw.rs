@@ -47,6 +47,7 @@ pub struct Indenter {
     pub elastic_slip: Option<N>,
     pub slip_tolerance: Option<N>,
     pub slip_surface: Option<Spanned<String>>,
+    pub drainage: Option<Spanned<String>>,
     pub steady_distance: Option<N>,
     pub steady_tolerance: Option<N>,
     pub stop_at_steady: Option<bool>,

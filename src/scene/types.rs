@@ -237,6 +237,11 @@ pub struct IndenterSpec {
     /// ABAQUS's SLIP TOLERANCE when the elastic slip was given as it: the
     /// fraction of the average element length of the contact surface.
     pub slip_tolerance: Option<f64>,
+    /// Drainage through the contact: false (`drainage = "drained"`, the
+    /// paper's: the top is drained under the indenter too) or true
+    /// (`"sealed"`): zero flux where a surface node is in contact, p = 0
+    /// where it is free, switching with the contact set.
+    pub sealed: bool,
     /// Steady-state detection during sliding: F_s is steady when its means
     /// over the last two sliding distances of this length (m) agree to
     /// `steady_tolerance`; None: no detection.

@@ -408,6 +408,7 @@ impl raw::Indenter {
             Some(v) => c.number("indenter.complementarity_tangential", v, |x| x > 0.0, "> 0 (Pa; default 0.2G/(1-nu))")?,
         };
         let (elastic_slip, slip_tolerance) = self.stick(c, friction, mesh, window)?;
+        let sealed = self.drainage(c, material, boundary)?;
         let steady_distance = match &self.steady_distance {
             None => None,
             Some(v) => Some(c.number("indenter.steady_distance", v, |d| d > 0.0, "> 0 (m of sliding)")?),
@@ -433,6 +434,7 @@ impl raw::Indenter {
             complementarity_tangential,
             elastic_slip,
             slip_tolerance,
+            sealed,
             steady_distance,
             steady_tolerance,
             stop_at_steady,
@@ -499,5 +501,21 @@ impl raw::Indenter {
             (Some(_), Some(f)) => c.err("indenter.force", f.span(), "and indenter.depth are two ways to load the indenter: give exactly one (force, N/m, for force control; depth, m, for depth control)".into()),
             (None, None) => c.err("indenter.depth", self.radius.span(), "is required (m, the depth program), or indenter.force (N/m) for force control".into()),
         }
+    }
+
+    /// `drainage = "drained" | "sealed"`: a sealed contact needs a pore
+    /// pressure and a drained top to seal.
+    fn drainage(&self, c: &Checker, material: &Material, boundary: &Boundaries) -> Result<bool, SceneError> {
+        let Some(v) = &self.drainage else { return Ok(false) };
+        if c.choice("indenter.drainage", v, &["drained", "sealed"])? == "drained" {
+            return Ok(false);
+        }
+        if !material.has_pressure() {
+            return c.err("indenter.drainage", v.span(), "\"sealed\" needs material.model = \"poroelastic\": an elastic substrate has no pore pressure to seal".into());
+        }
+        if boundary.top.fluid != Some(FluidBc::Drained) {
+            return c.err("indenter.drainage", v.span(), "\"sealed\" needs boundary.top.fluid = \"drained\": it seals the drained top where the indenter touches it (an impermeable top is sealed everywhere already)".into());
+        }
+        Ok(true)
     }
 }
