@@ -492,17 +492,21 @@ fn force_control_entries(res: &[f64; 4], jac: &[f64; 16]) -> (f64, [f64; 9]) {
 /// ```text
 /// R_p += q
 /// R_q  = q        in contact (no flux: the natural condition)
-///      = G p̂      free (p̂ = p / G the scaled unknown: p = 0, Pa)
+///      = p̂        free (p̂ = p / G, the scaled unknown: p = 0)
 /// ```
 ///
 /// Piecewise linear in (p̂, q), constant in the contact set: the Jacobian
-/// below is exact on each piece. Returns the residual entries [R_p, R_q]
-/// and the Jacobian values in `coo_pattern` order: (p, q), (q, q), (q, p).
-fn drainage_entries(active: bool, p_scaled: f64, q: f64, pressure_scale: f64) -> ([f64; 2], [f64; 3]) {
+/// below is exact on each piece. The free row is the scaled pressure
+/// itself, not p in Pa: a node that leaves the contact with p of some kPa
+/// would otherwise make a residual 1e4 times the last state's, and SNES
+/// stops on its divergence tolerance (measured in a velocity continuation
+/// at R/120). Returns the residual entries [R_p, R_q] and the Jacobian
+/// values in `coo_pattern` order: (p, q), (q, q), (q, p).
+fn drainage_entries(active: bool, p_scaled: f64, q: f64) -> ([f64; 2], [f64; 3]) {
     if active {
         ([q, q], [1.0, 1.0, 0.0])
     } else {
-        ([q, pressure_scale * p_scaled], [1.0, 0.0, pressure_scale])
+        ([q, p_scaled], [1.0, 0.0, 1.0])
     }
 }
 
@@ -607,7 +611,7 @@ impl Discretization {
             }
             if let Some((_, at)) = self.contact[k].drain {
                 let val = |i: u32| u.get(i as usize).copied().unwrap_or(0.0);
-                let (r, j) = drainage_entries(state.active, val(at[0]), val(at[1]), self.pressure_scale);
+                let (r, j) = drainage_entries(state.active, val(at[0]), val(at[1]));
                 if let Some(rv) = residual.as_deref_mut() {
                     rv.extend_from_slice(&r);
                 }
