@@ -53,12 +53,18 @@ pub struct DofMap {
     pub node_rank_start: Vec<usize>,
     /// The plate's unknown and its side.
     pub plate: Option<(i32, Side)>,
+    /// The indenter's depth under force control (m): one global unknown,
+    /// the last of the last rank, with the force balance as its row.
+    pub indenter: Option<i32>,
     /// The normal contact multiplier of each node (NONE off the contact
     /// window): top-surface nodes the indenter can reach.
     pub contact_dof: Vec<i32>,
     /// The tangential (friction) multiplier of each contact node; NONE
     /// everywhere for a frictionless interface.
     pub contact_dof_t: Vec<i32>,
+    /// Per node: the drainage multiplier of a sealed contact (a flux, in
+    /// the mass balance's scaled units), NONE elsewhere.
+    pub drain_dof: Vec<i32>,
     pub n_contact: usize,
     pub n_contact_t: usize,
     pub n_displacement: usize,
@@ -124,6 +130,16 @@ impl DofMap {
             scene.indenter.as_ref().is_some_and(|ind| j == nj - 1 && mesh.xn[i] >= ind.window[0] && mesh.xn[i] <= ind.window[1])
         };
         let frictional = scene.indenter.as_ref().is_some_and(|ind| ind.is_frictional());
+        // a sealed contact: the drained top's pressure nodes the indenter
+        // can reach keep their pressure unknown and get a drainage row
+        // (assembly::drainage_entries); corners keep their sides' condition
+        let sealed = |n: usize| {
+            scene.indenter.as_ref().is_some_and(|ind| ind.sealed) && has_pressure && (q1q1 || mesh.is_vertex(n)) && is_contact(n) && mesh.node_sides(n).all(|s| s == Side::Top)
+        };
+        for (n, p) in has_p.iter_mut().enumerate() {
+            *p |= sealed(n);
+        }
+        let mut drain_dof = vec![NONE; n_nodes];
         let mut contact_dof = vec![NONE; n_nodes];
         let mut contact_dof_t = vec![NONE; n_nodes];
         let mut n_contact = 0;
@@ -136,6 +152,7 @@ impl DofMap {
         let mut next = 0i32;
         let mut next_node = 0i32;
         let mut plate = None;
+        let mut indenter = None;
         let (mut n_u, mut n_p) = (0, 0);
         for (r, nodes) in by_rank.iter().enumerate() {
             rank_start.push(next as usize);
@@ -159,6 +176,10 @@ impl DofMap {
                     next += 1;
                     n_p += 1;
                 }
+                if sealed(n) {
+                    drain_dof[n] = next;
+                    next += 1;
+                }
                 if is_contact(n) {
                     contact_dof[n] = next;
                     next += 1;
@@ -175,6 +196,10 @@ impl DofMap {
                     plate = Some((next, side));
                     next += 1;
                     n_u += 1;
+                }
+                if scene.indenter.as_ref().is_some_and(|ind| ind.is_force_controlled()) {
+                    indenter = Some(next);
+                    next += 1;
                 }
             }
         }
@@ -198,8 +223,10 @@ impl DofMap {
             rank_start,
             node_rank_start,
             plate,
+            indenter,
             contact_dof,
             contact_dof_t,
+            drain_dof,
             n_contact,
             n_contact_t,
             n_displacement: n_u,
@@ -235,7 +262,8 @@ impl DofMap {
     /// This rank's owned unknowns of each field: (displacement, pressure).
     /// The contact multipliers (normal and tangential) go with the
     /// displacement: they constrain it node by node, and PCFIELDSPLIT needs
-    /// every unknown in a split.
+    /// every unknown in a split; a sealed contact's drainage multipliers go
+    /// with the pressure.
     pub fn owned_fields(&self) -> (Vec<i32>, Vec<i32>) {
         let mut u = Vec::new();
         let mut p = Vec::new();
@@ -250,12 +278,17 @@ impl DofMap {
                 }
             }
         }
-        if let Some((i, _)) = self.plate {
+        // the rigid plate's and the indenter's position belong with the
+        // displacements
+        for i in self.plate.map(|(i, _)| i).into_iter().chain(self.indenter) {
             if self.owns(i) {
                 u.push(i);
             }
         }
         u.extend(self.contact_dof.iter().chain(&self.contact_dof_t).copied().filter(|&g| g != NONE && self.owns(g)));
+        // a sealed contact's drainage multipliers are fluxes, paired with
+        // the surface pressures
+        p.extend(self.drain_dof.iter().copied().filter(|&g| g != NONE && self.owns(g)));
         u.sort_unstable();
         p.sort_unstable();
         (u, p)

@@ -180,8 +180,13 @@ pub fn factor_reuse(scene: &Scene, options: &ProgramOptions, snes: &Snes) -> pet
 /// Whether a run condenses its contact rows (`crate::condensation`): a
 /// contact scene stepped by TS, the option's default, and no preconditioner
 /// chosen by the user (who then gets exactly what they asked for).
+///
+/// Not (yet) with force control or a sealed contact: their extra rows (the
+/// depth, coupled to every contact node; the drainage multipliers) are not
+/// node-local 4 x 4 blocks, so those runs factor the whole Jacobian.
 pub fn condenses_contact(scene: &Scene, options: &ProgramOptions) -> bool {
-    scene.indenter.is_some() && scene.steady.is_none() && options.reuse_factor == ReuseFactor::Condensed && options.pc_type.is_none()
+    let node_local = scene.indenter.as_ref().is_some_and(|ind| ind.force.is_none() && !ind.sealed);
+    node_local && scene.steady.is_none() && options.reuse_factor == ReuseFactor::Condensed && options.pc_type.is_none()
 }
 
 /// Register `displacement` and `pressure` with the PC (a no-op unless the

@@ -94,3 +94,44 @@ fn an_earlier_run_is_not_overwritten_without_force() {
     forced.push("--force");
     assert!(porocontact(1, &forced).status.success());
 }
+
+#[test]
+fn a_bad_elastic_slip_is_refused() {
+    // ABAQUS's penalty stick (indenter.elastic_slip / slip_tolerance)
+    let r = config("relax.toml");
+    let shear = "direction = \"left\"";
+    let with = |keys: &str| edit(&r, shear, &format!("{shear}\n{keys}"));
+    rejected("slip_without_friction", &with("elastic_slip = 1.0e-6"), &["`indenter.elastic_slip`", "value 1e-6", "needs indenter.friction > 0"]);
+    rejected("tolerance_without_friction", &with("slip_tolerance = 0.005"), &["`indenter.slip_tolerance`", "needs indenter.friction > 0"]);
+    rejected("slip_both", &with("friction = 0.01\nelastic_slip = 1.0e-6\nslip_tolerance = 0.005"), &["`indenter.slip_tolerance`", "give one"]);
+    rejected("slip_negative", &with("friction = 0.01\nelastic_slip = -1.0e-6"), &["`indenter.elastic_slip`", "value -1e-6", "> 0 (m"]);
+    rejected("tolerance_above_one", &with("friction = 0.01\nslip_tolerance = 2.0"), &["`indenter.slip_tolerance`", "value 2", "in (0, 1)"]);
+    rejected("surface_without_tolerance", &with("friction = 0.01\nelastic_slip = 1.0e-6\nslip_surface = \"top\""), &["`indenter.slip_surface`", "needs indenter.slip_tolerance"]);
+    rejected("bad_surface", &with("friction = 0.01\nslip_tolerance = 0.005\nslip_surface = \"bottom\""), &["`indenter.slip_surface`", "window, top"]);
+    let steady = config("slide_steady.toml");
+    let steady = edit(&steady, "[indenter]", "[indenter]\nfriction = 0.1\nelastic_slip = 1.0e-6");
+    rejected("slip_steady", &steady, &["`indenter.elastic_slip`", "not for a steady scene", "every contact node slips"]);
+}
+
+#[test]
+fn a_bad_force_program_is_refused() {
+    // force control: indenter.force in place of indenter.depth
+    let r = config("relax.toml");
+    let depth = "depth = [[0.0, 0.0], [0.3, 3.0e-3]]                       # 10 mm/s, then held";
+    rejected("force_and_depth", &edit(&r, depth, &format!("{depth}\nforce = [[0.0, 0.0], [0.3, 60.0]]")), &["`indenter.force`", "and indenter.depth", "give exactly one"]);
+    rejected("no_load", &edit(&r, depth, ""), &["`indenter.depth`", "is required", "indenter.force"]);
+    rejected("negative_force", &edit(&r, depth, "force = [[0.0, 0.0], [0.3, -60.0]]"), &["`indenter.force`", "point 1 = [0.3, -60]", "must be > 0"]);
+    rejected("zero_force_later", &edit(&r, depth, "force = [[0.0, 0.0], [0.3, 60.0], [1.0, 0.0]]"), &["`indenter.force`", "point 2 = [1, 0]", "not determined"]);
+}
+
+#[test]
+fn a_bad_sealed_contact_is_refused() {
+    let r = config("relax.toml");
+    let shear = "direction = \"left\"";
+    rejected("sealed_bad_value", &edit(&r, shear, &format!("{shear}\ndrainage = \"wet\"")), &["`indenter.drainage`", "drained, sealed"]);
+    let closed = edit(&r, "[boundary.top]\nsolid = \"free\"\nfluid = \"drained\"", "[boundary.top]\nsolid = \"free\"\nfluid = \"impermeable\"");
+    rejected("sealed_impermeable_top", &edit(&closed, shear, &format!("{shear}\ndrainage = \"sealed\"")), &["`indenter.drainage`", "needs boundary.top.fluid = \"drained\""]);
+    let e = config("indent_elastic.toml");
+    let depth = "depth = [[0.0, 0.0], [0.3, 3.0e-3], [1.0e6, 3.0e-3]]   # m: 10 mm/s to 3 mm, then held";
+    rejected("sealed_elastic", &edit(&e, depth, &format!("{depth}\ndrainage = \"sealed\"")), &["`indenter.drainage`", "needs material.model = \"poroelastic\""]);
+}

@@ -35,7 +35,8 @@ pub struct Steady {
 #[serde(deny_unknown_fields)]
 pub struct Indenter {
     pub radius: N,
-    pub depth: Spanned<Vec<Pair>>,
+    pub depth: Option<Spanned<Vec<Pair>>>,
+    pub force: Option<Spanned<Vec<Pair>>>,
     pub shear: Option<Spanned<Vec<Pair>>>,
     pub direction: Option<Spanned<String>>,
     pub x0: Option<N>,
@@ -43,6 +44,10 @@ pub struct Indenter {
     pub complementarity: Option<N>,
     pub friction: Option<N>,
     pub complementarity_tangential: Option<N>,
+    pub elastic_slip: Option<N>,
+    pub slip_tolerance: Option<N>,
+    pub slip_surface: Option<Spanned<String>>,
+    pub drainage: Option<Spanned<String>>,
     pub steady_distance: Option<N>,
     pub steady_tolerance: Option<N>,
     pub stop_at_steady: Option<bool>,

@@ -10,6 +10,7 @@ use super::{
     SceneError, Side, SideBc, SolidBc, Spacing, Stage, SteadySpec,
 };
 use crate::config::{show, Checker};
+use crate::mesh::{graded_axis, mean_element_length};
 
 impl raw::Scene {
     pub fn validate(self, text: &str) -> Result<Scene, SceneError> {
@@ -63,6 +64,9 @@ fn steady(c: &Checker, scene: &raw::Scene) -> Result<Option<SteadySpec>, SceneEr
     let Some(ind) = &scene.indenter else {
         return c.err("steady", span, "needs an [indenter]: steady sliding is the indenter's".into());
     };
+    if let Some((key, v)) = [("indenter.elastic_slip", &ind.elastic_slip), ("indenter.slip_tolerance", &ind.slip_tolerance)].into_iter().find_map(|(k, v)| v.as_ref().map(|v| (k, v))) {
+        return c.err(key, v.span(), format!("value {} is not for a steady scene: in steady sliding every contact node slips, so there is no stick to regularize (remove it, or [steady] for a transient run)", show(*v.get_ref())));
+    }
     if let Some(sh) = &ind.shear {
         return c.err("indenter.shear", sh.span(), "is not for a steady scene: the indenter slides at steady.velocity for ever, and the fields are solved in its frame (remove shear, or [steady] for a transient run)".into());
     }
@@ -339,7 +343,7 @@ impl raw::Indenter {
     fn validate(&self, c: &Checker, material: &Material, mesh: &MeshSpec, boundary: &Boundaries, b: &raw::Boundary) -> Result<IndenterSpec, SceneError> {
         let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(k, v).map(|points| Program { points });
         let radius = c.number("indenter.radius", &self.radius, |r| r > 0.0, "> 0 (m)")?;
-        let depth = program("indenter.depth", &self.depth)?;
+        let (depth, force) = self.load(c)?;
         let shear = match &self.shear {
             None => Program::constant(0.0),
             Some(v) => program("indenter.shear", v)?,
@@ -358,10 +362,23 @@ impl raw::Indenter {
             None => 0.0,
             Some(v) => c.number("indenter.x0", v, |x| x >= mesh.x[0] && x <= mesh.x[1], &format!("in [{}, {}] (inside the mesh)", mesh.x[0], mesh.x[1]))?,
         };
-        let max_depth = depth.points.iter().map(|p| p.1).fold(0.0, f64::max);
-        if max_depth >= radius {
-            return c.err("indenter.depth", self.depth.span(), format!("reaches {max_depth} m: must stay below the radius {radius} m"));
-        }
+        let max_depth = match (&force, &self.depth) {
+            // the depth whose chord is the widest (drained) Hertz contact of
+            // the largest force: a^2 = 2 R depth
+            (Some(f), _) => {
+                let hertz = crate::analytic::Hertz { radius, shear_modulus: material.shear_modulus(), poisson: material.poisson_ratio() };
+                let a = hertz.half_width(f.points.iter().map(|p| p.1).fold(0.0, f64::max));
+                a * a / (2.0 * radius)
+            }
+            (None, Some(v)) => {
+                let max_depth = depth.points.iter().map(|p| p.1).fold(0.0, f64::max);
+                if max_depth >= radius {
+                    return c.err("indenter.depth", v.span(), format!("reaches {max_depth} m: must stay below the radius {radius} m"));
+                }
+                max_depth
+            }
+            (None, None) => unreachable!("load() gives one of them"),
+        };
         let (smin, smax) = shear.points.iter().fold((0.0f64, 0.0f64), |(a, b), p| (a.min(direction * p.1), b.max(direction * p.1)));
         let reach = contact_reach(radius, max_depth, mesh.h_min);
         let window = match &self.window {
@@ -390,6 +407,8 @@ impl raw::Indenter {
             None => 0.1 * e_star,
             Some(v) => c.number("indenter.complementarity_tangential", v, |x| x > 0.0, "> 0 (Pa; default 0.2G/(1-nu))")?,
         };
+        let (elastic_slip, slip_tolerance) = self.stick(c, friction, mesh, window)?;
+        let sealed = self.drainage(c, material, boundary)?;
         let steady_distance = match &self.steady_distance {
             None => None,
             Some(v) => Some(c.number("indenter.steady_distance", v, |d| d > 0.0, "> 0 (m of sliding)")?),
@@ -405,6 +424,7 @@ impl raw::Indenter {
         Ok(IndenterSpec {
             radius,
             depth,
+            force,
             shear,
             direction,
             x0,
@@ -412,9 +432,90 @@ impl raw::Indenter {
             complementarity,
             friction,
             complementarity_tangential,
+            elastic_slip,
+            slip_tolerance,
+            sealed,
             steady_distance,
             steady_tolerance,
             stop_at_steady,
         })
+    }
+
+    /// The stick: exact (neither key), or ABAQUS's elastic slip given as a
+    /// length (`elastic_slip`, m; `*FRICTION, ELASTIC SLIP`) or as a
+    /// fraction of the average length of the contact surface's elements
+    /// (`slip_tolerance`; `*FRICTION, SLIP TOLERANCE`, ABAQUS's default
+    /// 0.005). Returns (γ_crit, the fraction if given as one).
+    fn stick(&self, c: &Checker, friction: f64, mesh: &MeshSpec, window: [f64; 2]) -> Result<(Option<f64>, Option<f64>), SceneError> {
+        let (key, v) = match (&self.elastic_slip, &self.slip_tolerance) {
+            (None, None) if self.slip_surface.is_some() => {
+                return c.err("indenter.slip_surface", self.slip_surface.as_ref().expect("given").span(), "needs indenter.slip_tolerance: it names the surface whose average element length the tolerance is a fraction of".into());
+            }
+            (None, None) => return Ok((None, None)),
+            (Some(_), Some(t)) => {
+                return c.err("indenter.slip_tolerance", t.span(), "and indenter.elastic_slip both give the elastic slip: give one (a length in m, or a fraction of the contact surface's average element length)".into());
+            }
+            (Some(v), None) => ("indenter.elastic_slip", v),
+            (None, Some(t)) => ("indenter.slip_tolerance", t),
+        };
+        if let (Some(s), None) = (&self.slip_surface, &self.slip_tolerance) {
+            return c.err("indenter.slip_surface", s.span(), "needs indenter.slip_tolerance: it names the surface whose average element length the tolerance is a fraction of".into());
+        }
+        if friction <= 0.0 {
+            return c.err(key, v.span(), format!("value {} needs indenter.friction > 0: the elastic slip is the stick of Coulomb friction, and a frictionless contact has no stick", show(*v.get_ref())));
+        }
+        if key == "indenter.elastic_slip" {
+            let gamma = c.number(key, v, |g| g > 0.0, "> 0 (m, the largest elastic slip before the node slips)")?;
+            return Ok((Some(gamma), None));
+        }
+        let fraction = c.number(key, v, |f| f > 0.0 && f < 1.0, "in (0, 1) (a fraction of the average element length of the contact surface; ABAQUS's default is 0.005)")?;
+        let xe = graded_axis(mesh.x[0], mesh.x[1], mesh.fine_x[0], mesh.fine_x[1], mesh.h_min, mesh.growth);
+        // ABAQUS averages over "all contact elements in the model": the
+        // surface that can touch (the window), or the whole top if that is
+        // the slave surface of the model
+        let surface = match &self.slip_surface {
+            None => window,
+            Some(s) if c.choice("indenter.slip_surface", s, &["window", "top"])? == "top" => mesh.x,
+            Some(_) => window,
+        };
+        let Some(length) = mean_element_length(&xe, surface) else {
+            return c.err(key, v.span(), format!("needs a contact surface: the window [{}, {}] holds no whole surface element", show(window[0]), show(window[1])));
+        };
+        Ok((Some(fraction * length), Some(fraction)))
+    }
+
+    /// The load: a depth program (m) or a force program (N/m), exactly one.
+    /// A force must stay positive after its first point: at zero force
+    /// nothing fixes the position of an indenter out of contact.
+    fn load(&self, c: &Checker) -> Result<(Program, Option<Program>), SceneError> {
+        let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(k, v).map(|points| Program { points });
+        match (&self.depth, &self.force) {
+            (Some(d), None) => Ok((program("indenter.depth", d)?, None)),
+            (None, Some(f)) => {
+                let force = program("indenter.force", f)?;
+                if let Some((i, p)) = force.points.iter().enumerate().find(|(i, p)| p.1 < 0.0 || (*i > 0 && p.1 == 0.0)) {
+                    return c.err("indenter.force", f.span(), format!("point {i} = [{}, {}] is not allowed: forces must be > 0 (N/m, pressing down) after the first point, which may be 0; at zero force the indenter's position is not determined", show(p.0), show(p.1)));
+                }
+                Ok((Program::constant(0.0), Some(force)))
+            }
+            (Some(_), Some(f)) => c.err("indenter.force", f.span(), "and indenter.depth are two ways to load the indenter: give exactly one (force, N/m, for force control; depth, m, for depth control)".into()),
+            (None, None) => c.err("indenter.depth", self.radius.span(), "is required (m, the depth program), or indenter.force (N/m) for force control".into()),
+        }
+    }
+
+    /// `drainage = "drained" | "sealed"`: a sealed contact needs a pore
+    /// pressure and a drained top to seal.
+    fn drainage(&self, c: &Checker, material: &Material, boundary: &Boundaries) -> Result<bool, SceneError> {
+        let Some(v) = &self.drainage else { return Ok(false) };
+        if c.choice("indenter.drainage", v, &["drained", "sealed"])? == "drained" {
+            return Ok(false);
+        }
+        if !material.has_pressure() {
+            return c.err("indenter.drainage", v.span(), "\"sealed\" needs material.model = \"poroelastic\": an elastic substrate has no pore pressure to seal".into());
+        }
+        if boundary.top.fluid != Some(FluidBc::Drained) {
+            return c.err("indenter.drainage", v.span(), "\"sealed\" needs boundary.top.fluid = \"drained\": it seals the drained top where the indenter touches it (an impermeable top is sealed everywhere already)".into());
+        }
+        Ok(true)
     }
 }
