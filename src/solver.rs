@@ -37,6 +37,17 @@ pub fn configure(scene: &Scene) -> Result<(Vec<(String, String)>, ProgramOptions
         petsc::ffi::PETSC_ERR_ARG_WRONG => crate::collective::Shared::error(2, e.message),
         _ => e.into(),
     })?;
+    let sealed = scene.indenter.as_ref().is_some_and(|ind| ind.sealed);
+    if sealed && options.pc_type.as_deref() == Some("fieldsplit") {
+        // the drainage multipliers belong with the pressure, whose Schur
+        // complement is preconditioned by the fixed-stress matrix of the
+        // pressure alone, and cannot go with the displacement (a free
+        // node's row, p = 0, has no diagonal there)
+        return Err(crate::collective::Shared::error(
+            2,
+            "-pc_type fieldsplit: not with indenter.drainage = \"sealed\" (its drainage multipliers have no place in the displacement/pressure split); use the default direct solve",
+        ));
+    }
     if Options::get("-ts_type")?.as_deref().map(str::trim) == Some("bdf") {
         // BDF is ours, on TS's backward-Euler steps (ProgramOptions::time_order)
         Options::set("-ts_type", "beuler")?;

@@ -263,3 +263,22 @@ fn a_stopped_force_controlled_run_resumes_to_the_same_history() {
         }
     }
 }
+
+#[test]
+fn the_field_split_runs_under_force_control_and_gives_the_direct_answer() {
+    // The depth unknown goes with the displacement split (factored with
+    // the contact multipliers); -pc_type fieldsplit against LU, 1 and 2 ranks.
+    let s = edit(&frictional_relaxation(FORCE), "[[time.stage]]                # relaxation, log-spaced\nuntil = 12.0\nsteps = 6\nspacing = \"geometric\"\nfirst_step = 1.0e-5\n", "");
+    let lu = history(&run_scene("force_fs_lu", &s, 1, &[]));
+    for ranks in [1, 2] {
+        let fs = history(&run_scene(&format!("force_fs_{ranks}"), &s, ranks, &["-pc_type", "fieldsplit", "-ksp_rtol", "1e-10"]));
+        assert_eq!(lu.len(), fs.len());
+        let scale = lu.iter().map(|r| r["F_n"].abs()).fold(0.0, f64::max);
+        for (a, b) in lu.iter().zip(&fs) {
+            for k in ["F_n", "F_s"] {
+                assert!((a[k] - b[k]).abs() <= 1e-7 * scale, "{ranks} rank(s), t = {}: {k} {} (LU) vs {} (field split)", a["time"], a[k], b[k]);
+            }
+            assert!((a["u_n"] - b["u_n"]).abs() <= 1e-7 * a["u_n"].abs().max(1e-6), "u_n {} vs {}", a["u_n"], b["u_n"]);
+        }
+    }
+}

@@ -108,3 +108,20 @@ fn a_sealed_relaxation_keeps_the_pressure_under_the_contact() {
     // the sealed gel relaxes more slowly: more force left at 10 s
     assert!(s1["F_n"] > d1["F_n"]);
 }
+
+#[test]
+fn the_field_split_is_refused_with_a_sealed_contact_before_any_output() {
+    // The drainage multipliers fit neither split (src/solver.rs): refused
+    // with a message that says why, exit code 2, nothing written
+    let s = small_indent_mesh(&config("relax.toml"));
+    let s = edit(&s, "direction = \"left\"", "direction = \"left\"\ndrainage = \"sealed\"");
+    let dir = workdir("sealed_fieldsplit");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, s).unwrap();
+    let out = dir.join("out");
+    let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "-pc_type", "fieldsplit"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("fieldsplit") && err.contains("sealed"), "{err}");
+    assert!(!out.exists(), "nothing written");
+}
