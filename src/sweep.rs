@@ -758,9 +758,22 @@ fn plot_fs_vs_vs(out: &Path, cases: &[Case], s: &Sweep) -> std::io::Result<()> {
         // the paper's fit is in the depth; NaN draws no line at a fixed force
         let fit = if s.forces { f64::NAN } else { 2.18 / (depth * 1e3 + 1.03) };
         if let Some(vp) = peak_velocity(&xy) {
-            let a = pts.iter().map(|p| p.2).sum::<f64>() / pts.len().max(1) as f64;
-            let d = group[0].material[2];
-            peaks.push_str(&format!("{},{depth:.6e},{vp:.6e},{fit:.6e},{:.4e}\n", s.variants[vi].label.replace(',', ";"), vp * 1e-3 * a / (4.0 * d)));
+            // Pe_1 / V_s of the cases (eq. 19: a, and a/a_0 at a fixed force,
+            // from each case's outcome), interpolated in log V_s at the peak
+            let mut per_velocity: Vec<(f64, f64)> = group
+                .iter()
+                .filter(|c| c.outcome.pe_1.is_finite() && c.outcome.f_s.is_finite())
+                .map(|c| ((c.velocity * 1e3).ln(), c.outcome.pe_1 / c.velocity))
+                .collect();
+            per_velocity.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let pe_1 = match crate::scene::interpolate(&per_velocity, vp.ln()) {
+                Some(k) => vp * 1e-3 * k,
+                None => {
+                    let a = pts.iter().map(|p| p.2).sum::<f64>() / pts.len().max(1) as f64;
+                    vp * 1e-3 * a / (4.0 * group[0].material[2])
+                }
+            };
+            peaks.push_str(&format!("{},{depth:.6e},{vp:.6e},{fit:.6e},{pe_1:.4e}\n", s.variants[vi].label.replace(',', ";")));
             plot.vlines.push(VLine { x: vp, series: plot.series.len(), dashed: false });
         }
         if fit.is_finite() {

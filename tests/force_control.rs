@@ -204,7 +204,7 @@ fn a_force_sweep_draws_the_friction_coefficient_against_pe_1() {
     // before it (run --guess, the depth unknown included)
     let dir = workdir("sweep_forces");
     std::fs::write(dir.join("base.toml"), small_indent_mesh(&config("slide.toml"))).unwrap();
-    std::fs::write(dir.join("sweep.toml"), "base = \"base.toml\"\nforces = [60.0]\nvelocities = [5.0e-5, 7.0e-4, 1.0e-1]\nplots = [\"friction_vs_Pe1\"]\n").unwrap();
+    std::fs::write(dir.join("sweep.toml"), "base = \"base.toml\"\nforces = [60.0]\nvelocities = [5.0e-5, 7.0e-4, 1.0e-1]\nplots = [\"friction_vs_Pe1\", \"Fs_vs_Vs\"]\n").unwrap();
     let out = dir.join("out");
     let o = porocontact(1, &["sweep", dir.join("sweep.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -222,6 +222,14 @@ fn a_force_sweep_draws_the_friction_coefficient_against_pe_1() {
         let pe = r["V_s"] * a / (4.0 * d * (a / a0).powi(2));
         assert!((r["Pe_1"] - pe).abs() < 1e-3 * pe, "Pe_1 = {} against eq. 19's {pe}", r["Pe_1"]);
     }
+    // peaks.csv's Pe_1 at the peak carries eq. 19's a/a_0 too: V_smax times
+    // the cases' Pe_1 / V_s, between the two cases around the peak
+    let peaks = std::fs::read_to_string(out.join("peaks.csv")).unwrap();
+    let peak: Vec<f64> = peaks.lines().nth(1).unwrap().split(',').skip(1).map(|v| v.parse().unwrap_or(f64::NAN)).collect();
+    let (vp, pe) = (peak[1] * 1e-3, peak[3]);
+    let k: Vec<f64> = rows.iter().map(|r| r["Pe_1"] / r["V_s"]).collect();
+    let (lo, hi) = (k.iter().copied().fold(f64::INFINITY, f64::min), k.iter().copied().fold(0.0, f64::max));
+    assert!(pe >= vp * lo * (1.0 - 1e-9) && pe <= vp * hi * (1.0 + 1e-9), "Pe_1 at the peak {pe} outside V_smax x [{lo}, {hi}]");
     // faster sliding is less drained: stiffer, so a shallower depth holds the force
     assert!(rows[0]["u_n"] > rows[1]["u_n"] && rows[1]["u_n"] > rows[2]["u_n"], "u_n: {} {} {}", rows[0]["u_n"], rows[1]["u_n"], rows[2]["u_n"]);
     let guess: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("Fn60.000_v7.0000e-4/out/run.json")).unwrap()).unwrap();
