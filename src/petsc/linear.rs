@@ -15,40 +15,65 @@ use super::matrix::Mat;
 use super::vector::Vector;
 
 pub struct DirectSolver {
-    raw: ffi::KSP,
+    ksp: LuKsp,
     /// Solves done (each right-hand side counts once).
     pub solves: usize,
+}
+
+/// A KSP of its own over one matrix, preconditioned by LU (MUMPS), with
+/// an options prefix; released in `Drop`.
+struct LuKsp {
+    raw: ffi::KSP,
+}
+
+impl LuKsp {
+    /// `ksp_type` on `op`, then `prefix`'s options (which may change any of it).
+    fn new(comm: ffi::MPI_Comm, op: &Mat, prefix: &str, ksp_type: &str, tolerances: Option<(f64, i32)>) -> Result<LuKsp> {
+        let mut raw: ffi::KSP = std::ptr::null_mut();
+        call!(KSPCreate(comm, &mut raw))?;
+        let ksp = LuKsp { raw };
+        let p = CString::new(prefix).unwrap_or_default();
+        call!(KSPSetOptionsPrefix(ksp.raw, p.as_ptr()))?;
+        call!(KSPSetOperators(ksp.raw, op.raw, op.raw))?;
+        let t = CString::new(ksp_type).unwrap_or_default();
+        call!(KSPSetType(ksp.raw, t.as_ptr()))?;
+        if let Some((rtol, max_it)) = tolerances {
+            call!(KSPSetTolerances(ksp.raw, rtol, 1e-50, 1e5, max_it))?;
+        }
+        let mut pc: ffi::PC = std::ptr::null_mut();
+        call!(KSPGetPC(ksp.raw, &mut pc))?;
+        let lu = CString::new("lu").unwrap();
+        call!(PCSetType(pc, lu.as_ptr()))?;
+        let mumps = CString::new("mumps").unwrap();
+        call!(PCFactorSetMatSolverType(pc, mumps.as_ptr()))?;
+        call!(KSPSetFromOptions(ksp.raw))?;
+        Ok(ksp)
+    }
+}
+
+impl Drop for LuKsp {
+    fn drop(&mut self) {
+        // SAFETY: we own the KSP.
+        unsafe {
+            ffi::KSPDestroy(&mut self.raw);
+        }
+    }
 }
 
 impl DirectSolver {
     /// A solver for `op` on `comm`, configured from the options with
     /// `prefix` (defaults: preonly, LU, MUMPS).
     pub fn new(comm: ffi::MPI_Comm, op: &Mat, prefix: &str) -> Result<DirectSolver> {
-        let mut raw: ffi::KSP = std::ptr::null_mut();
-        call!(KSPCreate(comm, &mut raw))?;
-        let solver = DirectSolver { raw, solves: 0 };
-        let p = CString::new(prefix).unwrap_or_default();
-        call!(KSPSetOptionsPrefix(solver.raw, p.as_ptr()))?;
-        call!(KSPSetOperators(solver.raw, op.raw, op.raw))?;
-        let preonly = CString::new("preonly").unwrap();
-        call!(KSPSetType(solver.raw, preonly.as_ptr()))?;
-        let mut pc: ffi::PC = std::ptr::null_mut();
-        call!(KSPGetPC(solver.raw, &mut pc))?;
-        let lu = CString::new("lu").unwrap();
-        call!(PCSetType(pc, lu.as_ptr()))?;
-        let mumps = CString::new("mumps").unwrap();
-        call!(PCFactorSetMatSolverType(pc, mumps.as_ptr()))?;
-        call!(KSPSetFromOptions(solver.raw))?;
-        Ok(solver)
+        Ok(DirectSolver { ksp: LuKsp::new(comm, op, prefix, "preonly", None)?, solves: 0 })
     }
 
     /// x = A^-1 b (factoring A first if its values changed since the last
     /// factorization). A failed solve (a singular A) is an error.
     pub fn solve(&mut self, b: &Vector, x: &mut Vector) -> Result<()> {
-        call!(KSPSolve(self.raw, b.raw, x.raw))?;
+        call!(KSPSolve(self.ksp.raw, b.raw, x.raw))?;
         self.solves += 1;
         let mut reason = 0;
-        call!(KSPGetConvergedReason(self.raw, &mut reason))?;
+        call!(KSPGetConvergedReason(self.ksp.raw, &mut reason))?;
         if reason < 0 {
             return Err(super::PetscError::bad_state(format!(
                 "the bulk matrix's direct solve failed ({})",
@@ -61,18 +86,9 @@ impl DirectSolver {
     /// X = A^-1 B for the columns of the dense `b` (one factorization pass
     /// over many right-hand sides: the factor is read once per block).
     pub fn solve_many(&mut self, b: &DenseMat, x: &mut DenseMat) -> Result<()> {
-        call!(KSPMatSolve(self.raw, b.raw, x.raw))?;
+        call!(KSPMatSolve(self.ksp.raw, b.raw, x.raw))?;
         self.solves += b.columns;
         Ok(())
-    }
-}
-
-impl Drop for DirectSolver {
-    fn drop(&mut self) {
-        // SAFETY: we own the KSP.
-        unsafe {
-            ffi::KSPDestroy(&mut self.raw);
-        }
     }
 }
 
@@ -82,7 +98,7 @@ impl Drop for DirectSolver {
 /// a kept factor that fails is repeated at once with a fresh factor, so a
 /// solve never fails for the factor's age.
 pub struct LaggedSolver {
-    raw: ffi::KSP,
+    ksp: LuKsp,
     /// Factorizations, and solves with a kept factor.
     pub factorizations: usize,
     pub kept: usize,
@@ -90,25 +106,9 @@ pub struct LaggedSolver {
 
 impl LaggedSolver {
     pub fn new(comm: ffi::MPI_Comm, op: &Mat, prefix: &str) -> Result<LaggedSolver> {
-        let mut raw: ffi::KSP = std::ptr::null_mut();
-        call!(KSPCreate(comm, &mut raw))?;
-        let solver = LaggedSolver { raw, factorizations: 0, kept: 0 };
-        let p = CString::new(prefix).unwrap_or_default();
-        call!(KSPSetOptionsPrefix(solver.raw, p.as_ptr()))?;
-        call!(KSPSetOperators(solver.raw, op.raw, op.raw))?;
-        let gmres = CString::new("gmres").unwrap();
-        call!(KSPSetType(solver.raw, gmres.as_ptr()))?;
         // as exact as the direct solve's Newton iterates (to 1e-9), and a
         // kept factor worth less than 30 solves is not worth keeping
-        call!(KSPSetTolerances(solver.raw, 1e-9, 1e-50, 1e5, 30))?;
-        let mut pc: ffi::PC = std::ptr::null_mut();
-        call!(KSPGetPC(solver.raw, &mut pc))?;
-        let lu = CString::new("lu").unwrap();
-        call!(PCSetType(pc, lu.as_ptr()))?;
-        let mumps = CString::new("mumps").unwrap();
-        call!(PCFactorSetMatSolverType(pc, mumps.as_ptr()))?;
-        call!(KSPSetFromOptions(solver.raw))?;
-        Ok(solver)
+        Ok(LaggedSolver { ksp: LuKsp::new(comm, op, prefix, "gmres", Some((1e-9, 30)))?, factorizations: 0, kept: 0 })
     }
 
     /// x = A^-1 b, with the last factor if `keep` (and there is one), else
@@ -130,26 +130,17 @@ impl LaggedSolver {
     }
 
     fn attempt(&mut self, b: &Vector, x: &mut Vector, keep: bool) -> Result<(i32, i32)> {
-        call!(KSPSetReusePreconditioner(self.raw, if keep { ffi::PETSC_TRUE } else { ffi::PETSC_FALSE }))?;
-        call!(KSPSolve(self.raw, b.raw, x.raw))?;
+        call!(KSPSetReusePreconditioner(self.ksp.raw, if keep { ffi::PETSC_TRUE } else { ffi::PETSC_FALSE }))?;
+        call!(KSPSolve(self.ksp.raw, b.raw, x.raw))?;
         if keep {
             self.kept += 1;
         } else {
             self.factorizations += 1;
         }
         let (mut its, mut reason) = (0, 0);
-        call!(KSPGetIterationNumber(self.raw, &mut its))?;
-        call!(KSPGetConvergedReason(self.raw, &mut reason))?;
+        call!(KSPGetIterationNumber(self.ksp.raw, &mut its))?;
+        call!(KSPGetConvergedReason(self.ksp.raw, &mut reason))?;
         Ok((its, reason))
-    }
-}
-
-impl Drop for LaggedSolver {
-    fn drop(&mut self) {
-        // SAFETY: we own the KSP.
-        unsafe {
-            ffi::KSPDestroy(&mut self.raw);
-        }
     }
 }
 
