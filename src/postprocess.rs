@@ -25,7 +25,7 @@ pub struct ContactShare {
 
 /// Values per node of the contact profile, in the order of
 /// [`Discretization::contact_profile_share`]'s rows.
-pub const PROFILE_VALUES: usize = 8;
+pub const PROFILE_VALUES: usize = 11;
 
 impl Discretization {
     /// The smallest and largest pore pressure at this rank's elements' nodes
@@ -111,7 +111,8 @@ impl Discretization {
     /// The contact profile as a table of [`PROFILE_VALUES`] per contact node
     /// of the whole surface, in order along it: this rank's nodes filled
     /// (x, y, lambda_n, contact pressure, gap, active, shear traction,
-    /// stick), the others 0, so that the sum over the ranks is the table.
+    /// stick, reference x, contact force x and y), the others 0, so that the
+    /// sum over the ranks is the table.
     pub fn contact_profile_share(&self, states: &[ContactState]) -> Vec<f64> {
         let all: Vec<usize> = self.dofs.contact_dof.iter().enumerate().filter(|(_, &g)| g >= 0).map(|(n, _)| n).collect();
         let mut table = vec![0.0; all.len() * PROFILE_VALUES];
@@ -126,6 +127,9 @@ impl Discretization {
                 s.active as i32 as f64,
                 s.lambda_t / s.weight,
                 s.stick as i32 as f64,
+                cn.x_ref[0],
+                s.force[0],
+                s.force[1],
             ]);
         }
         table

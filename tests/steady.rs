@@ -232,18 +232,17 @@ fn cheng_ring_error(velocity: f64) -> ([f64; 3], String) {
     let s = edit(&s, "every = 1", &format!("every = 1\nprobes = [{}]", list.join(", ")));
     let out = run_scene(&format!("steady_cheng_{velocity:e}"), &s, 1, &[]);
     let row = only_row(&out);
-    // the nodal forces of the contact, downward, at their current x; the
-    // load moves left, so "ahead" is -x
-    let centre_y = 0.03 - 3.0e-3;
+    // the nodal contact forces on the substrate, downward and horizontal
+    // (the circle's normal tilts), at the nodes' reference x, where linear
+    // theory applies them. The load moves left, so Cheng's x (ahead) is -x.
     let profile = std::fs::read_to_string(out.join("contact/step_00001.csv")).unwrap();
-    let loads: Vec<(f64, f64)> = profile
+    let loads: Vec<porocontact::analytic::LineLoad> = profile
         .lines()
         .skip(1)
         .filter_map(|l| {
             let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-            let (x, y, lambda) = (v[0], v[1], v[3]);
-            let r = (x * x + (y - centre_y).powi(2)).sqrt();
-            (lambda > 0.0).then_some((-x, -lambda * (y - centre_y) / r))
+            let (lambda, x_ref, force) = (v[3], v[9], [v[10], v[11]]);
+            (lambda > 0.0).then_some(porocontact::analytic::LineLoad { x: -x_ref, down: -force[1], along: -force[0] })
         })
         .collect();
     let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
@@ -270,18 +269,15 @@ fn the_pore_pressure_around_the_contact_is_chengs_moving_line_load() {
     // 0.7 and 100 mm/s), on rings at 1.5a, 2.5a and 4a, 60 degrees either
     // side of the axis (nearer the surface the drainage layer behind the
     // contact, sqrt(D x / V) = 0.3 mm at 100 mm/s, is not resolved at R/30).
-    // Measured (R/30; R/60 and a deeper fine box change nothing): 2.0-7.3 %
-    // at 1.5a, 1.9-4.2 % at 2.5a, 2.2-2.9 % at 4a, the FE below Cheng, most
-    // at the slowest velocity and nearest the contact.
-    // What Cheng's solution leaves out: the contact force follows the
-    // circle's normal, so it has horizontal parts, outward pairs of 8 % of
-    // F_n at u_n = 3 mm; in the undrained limit they lower p at 1.5a by
-    // about 2 % (Flamant's tangential load; VERIFICATION.md). Their effect
-    // falls off with the distance; the 3 % holds at 4a.
+    // The loads are the computed nodal forces, both their parts (the
+    // circle's normal tilts: outward pairs of 8 % of F_n at u_n = 3 mm),
+    // at the nodes' reference x. Measured (R/30): 0.3-0.6 % at 1.5a,
+    // 0.4-1.1 % at 2.5a, 0.5-1.7 % at 4a. With the vertical parts alone at
+    // the current x the errors were 2-7 % at 1.5a (VERIFICATION.md).
     for v in [5.0e-5, 7.0e-4, 1.0e-1] {
         let (e, text) = cheng_ring_error(v);
         eprintln!("V_s = {} mm/s: L2 error against Cheng at 1.5a, 2.5a, 4a: {:.4}, {:.4}, {:.4}", v * 1e3, e[0], e[1], e[2]);
-        assert!(e[2] < 0.03 && e[1] < 0.045 && e[0] < 0.08, "V_s = {v}: L2 errors {e:?}\n{text}");
+        assert!(e.iter().all(|&e| e < 0.03), "V_s = {v}: L2 errors {e:?}\n{text}");
     }
 }
 

@@ -16,16 +16,37 @@
 //! paper's eqs. 15 and 18: p = F y / (π r²) for V → ∞ (the undrained
 //! Flamant pressure) and p = F (1-ν) V x y / (π D r²) for V → 0.
 //!
+//! A horizontal load T (N/m, along the motion) on the same surface has the
+//! transfer -i p̃/F per unit force. Derivation (not in the paper): per
+//! wavenumber l > 0 the decaying solutions are a diffusive mode (u = ∇ψ,
+//! ψ ∝ e^{-m y}, m = l √(1-iṼ), p = M ε with M = 2G(1-ν)/(1-2ν)), a
+//! divergence-free mode with harmonic p ∝ e^{-l y}, and a divergence-free
+//! mode without p. The drained surface and the two tractions fix their
+//! amplitudes; the normal load's pressure is eq. 12, and the tangential
+//! load's comes out as the same denominator times -i. Its limits are
+//! Flamant's tangential line load, p = T x/(π r²) for V → ∞ (compression
+//! ahead), and p = -T (1-ν) V y²/(π D r²) for V → 0.
+//!
 //! Several loads (the nodal forces of a computed contact) superpose: with
-//! F̂(l) = Σ_k F_k e^{-i l x_k}, p(x, y) = (1/π) ∫ Re{ p̃(l, y)/F · F̂(l) e^{i l x} } dl.
+//! F̂(l) = Σ_k (F_k - i T_k) e^{-i l x_k}, p(x, y) = (1/π) ∫ Re{ p̃(l, y)/F · F̂(l) e^{i l x} } dl.
 
 use nalgebra::Complex;
+
+/// One line load on the surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineLoad {
+    /// Position along the motion, m.
+    pub x: f64,
+    /// Downward force, N/m.
+    pub down: f64,
+    /// Horizontal force on the surface along the motion, N/m.
+    pub along: f64,
+}
 
 /// Loads on a line, translating together.
 #[derive(Debug, Clone)]
 pub struct MovingLineLoads {
-    /// (x_k, F_k): position along the motion (m) and downward force (N/m).
-    pub loads: Vec<(f64, f64)>,
+    pub loads: Vec<LineLoad>,
     /// V, m/s (> 0).
     pub velocity: f64,
     /// D, m²/s.
@@ -54,11 +75,15 @@ impl MovingLineLoads {
     pub fn pressure(&self, x: f64, y: f64) -> f64 {
         assert!(y > 0.0, "below the surface: y > 0");
         let l_max = 60.0 / y;
-        let reach = self.loads.iter().map(|&(xk, _)| (x - xk).abs()).fold(0.0, f64::max);
+        let reach = self.loads.iter().map(|load| (x - load.x).abs()).fold(0.0, f64::max);
         let integrand = |l: f64| -> f64 {
             // at l = 0 the transfer is its V -> infinity form, e^0 - 0 = 1
             let t = if l == 0.0 { Complex::new(1.0, 0.0) } else { self.transfer(l, y) };
-            let phase: Complex<f64> = self.loads.iter().map(|&(xk, f)| Complex::from_polar(f, l * (x - xk))).sum();
+            let phase: Complex<f64> = self
+                .loads
+                .iter()
+                .map(|load| Complex::new(load.down, -load.along) * Complex::from_polar(1.0, l * (x - load.x)))
+                .sum();
             (t * phase).re
         };
         let mut edges = vec![0.0, (self.velocity / self.diffusivity).min(1.0 / y) / 64.0];
@@ -85,8 +110,16 @@ impl MovingLineLoads {
 mod tests {
     use super::*;
 
+    fn down(x: f64, f: f64) -> LineLoad {
+        LineLoad { x, down: f, along: 0.0 }
+    }
+
     fn one(velocity: f64) -> MovingLineLoads {
-        MovingLineLoads { loads: vec![(0.0, 80.0)], velocity, diffusivity: 9.0e-7, poisson_ratio: 0.28 }
+        MovingLineLoads { loads: vec![down(0.0, 80.0)], velocity, diffusivity: 9.0e-7, poisson_ratio: 0.28 }
+    }
+
+    fn pushing(velocity: f64) -> MovingLineLoads {
+        MovingLineLoads { loads: vec![LineLoad { x: 0.0, down: 0.0, along: 8.0 }], ..one(velocity) }
     }
 
     #[test]
@@ -112,9 +145,36 @@ mod tests {
     }
 
     #[test]
+    fn fast_horizontal_load_is_flamants_tangential_pressure() {
+        // Flamant's tangential line load (Johnson 1985, §2.2): sigma_r =
+        // -(2T/pi) cos(theta)/r, sigma_theta = 0; incompressible plane
+        // strain, p = -(sigma_r + sigma_theta)/2 = T x/(pi r^2). The drained
+        // correction is O(sqrt(D/(V y))) and out of phase with it, which
+        // near the axis (x << y) is large against T x/(pi r^2): V y/D = 2e7
+        let s = pushing(1.0e3);
+        for (x, y) in [(0.01, 0.01), (-0.02, 0.005), (0.003, 0.02)] {
+            let exact = 8.0 * x / (std::f64::consts::PI * (x * x + y * y));
+            let p = s.pressure(x, y);
+            assert!((p / exact - 1.0).abs() < 5e-3, "({x}, {y}): {p} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn slow_horizontal_load_is_linear_in_the_velocity() {
+        // the V -> 0 expansion of the tangential transfer, -i * eq. 17:
+        // p = -T (1 - nu) V y^2 / (pi D r^2)
+        let s = pushing(1.0e-8);
+        for (x, y) in [(0.01, 0.01), (-0.01, 0.02), (0.005, 0.001)] {
+            let exact = -8.0 * (1.0 - 0.28) * 1.0e-8 * y * y / (std::f64::consts::PI * 9.0e-7 * (x * x + y * y));
+            let p = s.pressure(x, y);
+            assert!((p / exact - 1.0).abs() < 5e-3, "({x}, {y}): {p} vs {exact}");
+        }
+    }
+
+    #[test]
     fn loads_superpose() {
-        let (a, b) = (MovingLineLoads { loads: vec![(0.002, 30.0)], ..one(7e-4) }, MovingLineLoads { loads: vec![(-0.003, 50.0)], ..one(7e-4) });
-        let both = MovingLineLoads { loads: vec![(0.002, 30.0), (-0.003, 50.0)], ..one(7e-4) };
+        let (a, b) = (MovingLineLoads { loads: vec![down(0.002, 30.0)], ..one(7e-4) }, MovingLineLoads { loads: vec![LineLoad { x: -0.003, down: 50.0, along: -4.0 }], ..one(7e-4) });
+        let both = MovingLineLoads { loads: vec![down(0.002, 30.0), LineLoad { x: -0.003, down: 50.0, along: -4.0 }], ..one(7e-4) };
         let (x, y) = (0.004, 0.006);
         let sum = a.pressure(x, y) + b.pressure(x, y);
         assert!((both.pressure(x, y) - sum).abs() < 1e-6 * sum.abs());

@@ -57,7 +57,7 @@ mod mandel;
 mod modes;
 mod terzaghi;
 
-pub use cheng::MovingLineLoads;
+pub use cheng::{LineLoad, MovingLineLoads};
 pub use hertz::Hertz;
 pub use mandel::{mandel_roots, Mandel};
 pub use modes::Decay;

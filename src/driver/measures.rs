@@ -106,12 +106,14 @@ impl ContactMeasures {
         let table = disc.contact_profile_share(&states);
         let mut full = vec![0.0; table.len()];
         world.all_reduce_into(&table[..], &mut full[..], SystemOperation::sum());
-        let mut profile = String::from("x,y,theta,lambda_n,contact_pressure,gap,active,shear_traction,stick\n");
+        // x and y are where the node is now; x_ref is where it sits in the
+        // reference configuration, where linear theory applies its load
+        let mut profile = String::from("x,y,theta,lambda_n,contact_pressure,gap,active,shear_traction,stick,x_ref,force_x,force_y\n");
         for r in full.chunks(PROFILE_VALUES) {
             let theta = circle.arc_angle([r[0], r[1]]);
             profile.push_str(&format!(
-                "{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{},{:.12e},{}\n",
-                r[0], r[1], theta, r[2], r[3], r[4], r[5] as i32, r[6], r[7] as i32
+                "{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{},{:.12e},{},{:.12e},{:.12e},{:.12e}\n",
+                r[0], r[1], theta, r[2], r[3], r[4], r[5] as i32, r[6], r[7] as i32, r[8], r[9], r[10]
             ));
         }
         Ok(ContactMeasures {
