@@ -111,7 +111,9 @@ pub struct ContactCondensation {
 impl ContactCondensation {
     /// For the Jacobian's COO pattern (`rows`, `cols`: the bulk matrix has
     /// the same) and the dof map; `template` has the system's layout.
-    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat) -> petsc::Result<ContactCondensation> {
+    /// `direct_policy` decides when the direct path (stages whose dt
+    /// changes every step) rebuilds the whole Jacobian's factor.
+    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat, direct_policy: FactorReuse) -> petsc::Result<ContactCondensation> {
         let comm = petsc::comm_world();
         let owner = |g: i32| dofs.rank_start.partition_point(|&s| s <= g as usize) - 1;
         let mut nodes = Vec::new();
@@ -150,7 +152,7 @@ impl ContactCondensation {
             bulk,
             solver,
             direct,
-            direct_policy: FactorReuse::new(8, false),
+            direct_policy,
             direct_keep: false,
             direct_iterations: 0,
             condensing: true,

@@ -188,6 +188,14 @@ pub fn factor_reuse(scene: &Scene, options: &ProgramOptions, snes: &Snes) -> pet
         .then(|| FactorReuse::new(options.reuse_max_its, options.reuse_across_dt)))
 }
 
+/// When the condensation's direct path (stages whose dt changes at every
+/// step) rebuilds the Jacobian's factor: within a step it is kept while a
+/// solve with it takes at most 8 GMRES iterations; over a change of dt only
+/// with `-porocontact_reuse_across_dt`.
+pub fn direct_factor_reuse(options: &ProgramOptions) -> FactorReuse {
+    FactorReuse::new(8, options.reuse_across_dt)
+}
+
 /// Whether a run condenses its contact rows (`crate::condensation`): a
 /// contact scene stepped by TS, the option's default, and no preconditioner
 /// chosen by the user (who then gets exactly what they asked for).

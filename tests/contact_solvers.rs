@@ -68,6 +68,38 @@ fn condensed_and_lagged_solves_give_the_baselines_run_on_one_and_two_ranks() {
     assert!(factorizations < newton, "lagged: {factorizations} factorizations for {newton} Newton iterations");
 }
 
+/// configs/relax.toml on the small mesh, with friction and 16 hold steps:
+/// a geometric stage, where the condensation solves with the Jacobian's
+/// own factor (a new dt every step).
+fn small_relaxation(mu: f64) -> String {
+    let s = small_indent_mesh(&config("relax.toml"));
+    let s = edit(&s, "direction = \"left\"", &format!("direction = \"left\"\nfriction = {mu}"));
+    edit(&s, "until = 1.0e5\nsteps = 40", "until = 1.0e5\nsteps = 16")
+}
+
+#[test]
+fn the_direct_path_of_a_geometric_hold_gives_the_baselines_run() {
+    // In a stage whose dt changes at every step the condensation factors
+    // the whole Jacobian once per step and keeps that factor (with GMRES)
+    // for the step's later Newton iterations; -porocontact_reuse_across_dt
+    // keeps it over the changes of dt too. Both must give the baseline's
+    // history (the 1e-6; measured 1e-10), on one rank and two.
+    let scene = small_relaxation(0.5);
+    let base = run_scene("solvers_hold_base", &scene, 1, &["-porocontact_reuse_factor", "0"]);
+    let direct = run_scene("solvers_hold", &scene, 1, &[]);
+    let direct2 = run_scene("solvers_hold2", &scene, 2, &[]);
+    let across = run_scene("solvers_hold_across", &scene, 1, &["-porocontact_reuse_across_dt"]);
+    for (name, out) in [("condensed", &direct), ("condensed, 2 ranks", &direct2), ("across dt", &across)] {
+        let d = history_difference(&base, out);
+        assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
+    }
+    let counts = |out: &Path| run_json(out)["contact_linear_solver"]["counts"].clone();
+    let (c, a) = (counts(&direct), counts(&across));
+    let (solves, factorizations) = (c["direct_solves"].as_u64().unwrap(), c["direct_factorizations"].as_u64().unwrap());
+    assert!(solves > 0 && factorizations < solves, "a factor per step, kept within it: {c}");
+    assert!(a["direct_factorizations"].as_u64().unwrap() < factorizations, "kept over dt changes: {a} against {c}");
+}
+
 #[test]
 fn the_condensed_preconditioner_is_the_exact_inverse_of_the_jacobian() {
     // With GMRES around it, an exact inverse converges in one iteration

@@ -115,7 +115,8 @@ impl<'a> RunContext<'a> {
             let shell = if frame == Frame::Lab && solver::condenses_contact(scene, &options) {
                 let s = sim.borrow();
                 let (rows, cols) = s.disc.coo_pattern();
-                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac)?));
+                let policy = solver::direct_factor_reuse(&options);
+                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy)?));
                 drop(s);
                 sim.borrow_mut().condensation = Some(c.clone());
                 Some(petsc::shell::install(&ts.snes()?.ksp()?.pc()?, "contact condensation", c)?)

@@ -94,11 +94,15 @@ impl DirectSolver {
 
 /// GMRES on a matrix that changes a little between solves, preconditioned
 /// by an LU factor (MUMPS) that is rebuilt only when asked: a kept factor
-/// of a nearby matrix takes a few iterations, a fresh one one. A solve with
-/// a kept factor that fails is repeated at once with a fresh factor, so a
-/// solve never fails for the factor's age.
+/// of a nearby matrix takes a few iterations. A solve with a fresh factor
+/// is one triangular solve (a `preonly` KSP on the same PC): GMRES around
+/// an exact factor would spend two or three of them confirming it. A solve
+/// with a kept factor that fails is repeated at once with a fresh factor,
+/// so a solve never fails for the factor's age.
 pub struct LaggedSolver {
     ksp: LuKsp,
+    /// `preonly` on `ksp`'s PC (the same factor), for fresh factors.
+    exact: ffi::KSP,
     /// Factorizations, and solves with a kept factor.
     pub factorizations: usize,
     pub kept: usize,
@@ -108,11 +112,22 @@ impl LaggedSolver {
     pub fn new(comm: ffi::MPI_Comm, op: &Mat, prefix: &str) -> Result<LaggedSolver> {
         // as exact as the direct solve's Newton iterates (to 1e-9), and a
         // kept factor worth less than 30 solves is not worth keeping
-        Ok(LaggedSolver { ksp: LuKsp::new(comm, op, prefix, "gmres", Some((1e-9, 30)))?, factorizations: 0, kept: 0 })
+        let ksp = LuKsp::new(comm, op, prefix, "gmres", Some((1e-9, 30)))?;
+        let mut exact: ffi::KSP = std::ptr::null_mut();
+        call!(KSPCreate(comm, &mut exact))?;
+        let solver = LaggedSolver { ksp, exact, factorizations: 0, kept: 0 };
+        let preonly = CString::new("preonly").unwrap();
+        call!(KSPSetType(solver.exact, preonly.as_ptr()))?;
+        let mut pc: ffi::PC = std::ptr::null_mut();
+        call!(KSPGetPC(solver.ksp.raw, &mut pc))?;
+        // the PC is reference-counted: both KSPs hold it
+        call!(KSPSetPC(solver.exact, pc))?;
+        call!(KSPSetOperators(solver.exact, op.raw, op.raw))?;
+        Ok(solver)
     }
 
     /// x = A^-1 b, with the last factor if `keep` (and there is one), else
-    /// a new one. Returns the GMRES iterations.
+    /// a new one. Returns the GMRES iterations (1 for a fresh factor).
     pub fn solve(&mut self, b: &Vector, x: &mut Vector, keep: bool) -> Result<i32> {
         let keep = keep && self.factorizations > 0;
         let (its, reason) = self.attempt(b, x, keep)?;
@@ -130,17 +145,29 @@ impl LaggedSolver {
     }
 
     fn attempt(&mut self, b: &Vector, x: &mut Vector, keep: bool) -> Result<(i32, i32)> {
-        call!(KSPSetReusePreconditioner(self.ksp.raw, if keep { ffi::PETSC_TRUE } else { ffi::PETSC_FALSE }))?;
-        call!(KSPSolve(self.ksp.raw, b.raw, x.raw))?;
+        let ksp = if keep { self.ksp.raw } else { self.exact };
+        // the flag lives on the shared PC: set it for this solve
+        call!(KSPSetReusePreconditioner(ksp, if keep { ffi::PETSC_TRUE } else { ffi::PETSC_FALSE }))?;
+        call!(KSPSolve(ksp, b.raw, x.raw))?;
         if keep {
             self.kept += 1;
         } else {
             self.factorizations += 1;
         }
         let (mut its, mut reason) = (0, 0);
-        call!(KSPGetIterationNumber(self.ksp.raw, &mut its))?;
-        call!(KSPGetConvergedReason(self.ksp.raw, &mut reason))?;
+        call!(KSPGetIterationNumber(ksp, &mut its))?;
+        call!(KSPGetConvergedReason(ksp, &mut reason))?;
         Ok((its, reason))
+    }
+}
+
+impl Drop for LaggedSolver {
+    fn drop(&mut self) {
+        // SAFETY: we own `exact`; the PC it shares stays alive in `ksp`
+        // until that is dropped after this.
+        unsafe {
+            ffi::KSPDestroy(&mut self.exact);
+        }
     }
 }
 
