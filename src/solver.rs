@@ -119,6 +119,16 @@ fn apply_defaults(scene: &Scene, options: &ProgramOptions, applied: &mut Vec<(St
         default("-snes_atol", &format!("{atol:e}"))?;
         default("-snes_stol", "1e-14")?;
         default("-snes_max_it", "40")?;
+        if scene.steady.is_some() {
+            // From a nearby velocity's state (`--guess`) the residual starts
+            // tiny and the first semismooth step, which moves the drainage
+            // layer and the contact's edge nodes, raises it 1e4-fold before
+            // converging in two more: SNES's divergence test stopped those
+            // solves (500 mm/s from 100 mm/s at R/240), which then restarted
+            // from rest through the depth ramp, 9 times slower. The iteration
+            // limit still ends a solve that does not converge.
+            default("-snes_divergence_tolerance", "-1")?;
+        }
     } else {
         // Without contact every model is linear: one exact linear solve is
         // the whole step, so the default nonlinear solver is just that.
