@@ -74,165 +74,238 @@ pub struct DofMap {
     pub elements: (usize, usize),
 }
 
-impl DofMap {
-    pub fn new(scene: &Scene, mesh: &Mesh, rank: usize, size: usize) -> DofMap {
-        let n_nodes = mesh.n_nodes();
-        let ne = mesh.n_elements();
-        let has_pressure = scene.material.has_pressure();
-        let q1q1 = mesh.order == 1;
-        let plate_side = scene.boundary.plate().map(|(s, _)| s);
+/// What a node's displacement component is: an unknown of its own, a
+/// Dirichlet zero (the side that imposed it is kept for the reactions), or
+/// the rigid plate's one shared unknown.
+#[derive(Clone, Copy)]
+enum Component {
+    Free,
+    Eliminated(Side),
+    Plate,
+}
 
-        // What each node carries: eliminated (false) or free (true).
-        #[derive(Clone, Copy)]
-        enum U {
-            Free,
-            Eliminated(Side),
-            Plate,
+/// What the boundary conditions and the indenter make of each node. Every
+/// rank derives the same from the replicated mesh, so the numbering needs
+/// no communication.
+struct NodeClass {
+    /// Per node, (u_x, u_y).
+    displacement: Vec<[Component; 2]>,
+    /// Whether the node carries a pressure unknown.
+    pressure: Vec<bool>,
+    /// In the indenter's contact window: a normal multiplier (and a
+    /// tangential one if the interface is frictional).
+    contact: Vec<bool>,
+    /// A sealed contact's surface pressure node: a drainage multiplier.
+    sealed: Vec<bool>,
+    frictional: bool,
+}
+
+impl NodeClass {
+    fn new(scene: &Scene, mesh: &Mesh) -> NodeClass {
+        let contact = contact_nodes(scene, mesh);
+        let sealed = sealed_nodes(scene, mesh, &contact);
+        NodeClass {
+            displacement: displacement_components(scene, mesh),
+            pressure: pressure_nodes(scene, mesh, &sealed),
+            contact,
+            sealed,
+            frictional: scene.indenter.as_ref().is_some_and(|ind| ind.is_frictional()),
         }
-        let mut kind = vec![[U::Free, U::Free]; n_nodes];
-        let mut has_p = vec![false; n_nodes];
-        for n in 0..n_nodes {
-            has_p[n] = has_pressure && (q1q1 || mesh.is_vertex(n));
-            for side in mesh.node_sides(n) {
-                let bc = scene.boundary.side(side);
-                let c = side.normal_component();
-                if let SolidBc::Plate { .. } = bc.solid {
-                    kind[n][c] = U::Plate;
-                }
-                if bc.fluid == Some(FluidBc::Drained) {
-                    has_p[n] = false;
-                }
+    }
+}
+
+/// The displacement components' kinds. Dirichlet wins over a plate link at
+/// corners, so the eliminations are applied after the links.
+fn displacement_components(scene: &Scene, mesh: &Mesh) -> Vec<[Component; 2]> {
+    let mut kind = vec![[Component::Free, Component::Free]; mesh.n_nodes()];
+    for (n, k) in kind.iter_mut().enumerate() {
+        for side in mesh.node_sides(n) {
+            if let SolidBc::Plate { .. } = scene.boundary.side(side).solid {
+                k[side.normal_component()] = Component::Plate;
             }
         }
-        // Dirichlet wins over a plate link at corners: eliminations come last.
-        for (n, k) in kind.iter_mut().enumerate() {
-            for side in mesh.node_sides(n) {
-                let c = side.normal_component();
-                match scene.boundary.side(side).solid {
-                    SolidBc::Fixed => *k = [U::Eliminated(side), U::Eliminated(side)],
-                    SolidBc::Roller => k[c] = U::Eliminated(side),
-                    _ => {}
-                }
+    }
+    for (n, k) in kind.iter_mut().enumerate() {
+        for side in mesh.node_sides(n) {
+            let c = side.normal_component();
+            match scene.boundary.side(side).solid {
+                SolidBc::Fixed => *k = [Component::Eliminated(side), Component::Eliminated(side)],
+                SolidBc::Roller => k[c] = Component::Eliminated(side),
+                _ => {}
             }
         }
+    }
+    kind
+}
 
-        let node_owner: Vec<u32> = (0..n_nodes)
-            .map(|n| element_owner(ne, size, mesh.first_element_of_node(n)) as u32)
-            .collect();
-        let mut by_rank: Vec<Vec<usize>> = vec![Vec::new(); size];
-        for n in 0..n_nodes {
-            by_rank[node_owner[n] as usize].push(n);
-        }
+/// The pressure nodes: the vertices (every node for Q1-Q1) off a drained
+/// side. A sealed contact's drained-top nodes keep their pressure unknown:
+/// their drainage row (assembly::drainage_entries) picks no flux in contact
+/// and p = 0 off it.
+fn pressure_nodes(scene: &Scene, mesh: &Mesh, sealed: &[bool]) -> Vec<bool> {
+    let has_pressure = scene.material.has_pressure();
+    let q1q1 = mesh.order == 1;
+    (0..mesh.n_nodes())
+        .map(|n| {
+            let drained = mesh.node_sides(n).any(|side| scene.boundary.side(side).fluid == Some(FluidBc::Drained));
+            (has_pressure && (q1q1 || mesh.is_vertex(n)) && !drained) || sealed[n]
+        })
+        .collect()
+}
 
-        let (_, nj) = mesh.node_grid();
-        let is_contact = |n: usize| -> bool {
+/// The top-surface nodes the indenter can reach (its contact window): only
+/// they carry contact multipliers.
+fn contact_nodes(scene: &Scene, mesh: &Mesh) -> Vec<bool> {
+    let (_, nj) = mesh.node_grid();
+    (0..mesh.n_nodes())
+        .map(|n| {
             let (i, j) = mesh.node_ij(n);
             scene.indenter.as_ref().is_some_and(|ind| j == nj - 1 && mesh.xn[i] >= ind.window[0] && mesh.xn[i] <= ind.window[1])
-        };
-        let frictional = scene.indenter.as_ref().is_some_and(|ind| ind.is_frictional());
-        // a sealed contact: the drained top's pressure nodes the indenter
-        // can reach keep their pressure unknown and get a drainage row
-        // (assembly::drainage_entries); corners keep their sides' condition
-        let sealed = |n: usize| {
-            scene.indenter.as_ref().is_some_and(|ind| ind.sealed) && has_pressure && (q1q1 || mesh.is_vertex(n)) && is_contact(n) && mesh.node_sides(n).all(|s| s == Side::Top)
-        };
-        for (n, p) in has_p.iter_mut().enumerate() {
-            *p |= sealed(n);
-        }
-        let mut drain_dof = vec![NONE; n_nodes];
-        let mut contact_dof = vec![NONE; n_nodes];
-        let mut contact_dof_t = vec![NONE; n_nodes];
-        let mut n_contact = 0;
-        let mut n_contact_t = 0;
-        let mut node_dofs = vec![[NONE; 3]; n_nodes];
-        let mut constrained_by = vec![[None; 2]; n_nodes];
-        let mut node_global = vec![NONE; n_nodes];
-        let mut rank_start = Vec::with_capacity(size + 1);
-        let mut node_rank_start = Vec::with_capacity(size + 1);
-        let mut next = 0i32;
-        let mut next_node = 0i32;
-        let mut plate = None;
-        let mut indenter = None;
-        let (mut n_u, mut n_p) = (0, 0);
-        for (r, nodes) in by_rank.iter().enumerate() {
-            rank_start.push(next as usize);
-            node_rank_start.push(next_node as usize);
-            for &n in nodes {
-                node_global[n] = next_node;
-                next_node += 1;
-                for c in 0..2 {
-                    match kind[n][c] {
-                        U::Free => {
-                            node_dofs[n][c] = next;
-                            next += 1;
-                            n_u += 1;
-                        }
-                        U::Eliminated(side) => constrained_by[n][c] = Some(side),
-                        U::Plate => {}
-                    }
-                }
-                if has_p[n] {
-                    node_dofs[n][2] = next;
-                    next += 1;
-                    n_p += 1;
-                }
-                if sealed(n) {
-                    drain_dof[n] = next;
-                    next += 1;
-                }
-                if is_contact(n) {
-                    contact_dof[n] = next;
-                    next += 1;
-                    n_contact += 1;
-                    if frictional {
-                        contact_dof_t[n] = next;
-                        next += 1;
-                        n_contact_t += 1;
-                    }
-                }
-            }
-            if r == size - 1 {
-                if let Some(side) = plate_side {
-                    plate = Some((next, side));
-                    next += 1;
-                    n_u += 1;
-                }
-                if scene.indenter.as_ref().is_some_and(|ind| ind.is_force_controlled()) {
-                    indenter = Some(next);
-                    next += 1;
-                }
-            }
-        }
-        rank_start.push(next as usize);
-        node_rank_start.push(next_node as usize);
-        if let Some((index, side)) = plate {
-            let c = side.normal_component();
-            for n in 0..n_nodes {
-                if matches!(kind[n][c], U::Plate) {
-                    node_dofs[n][c] = index;
-                }
-            }
-        }
+        })
+        .collect()
+}
+
+/// A sealed contact's drainage nodes: the drained top's pressure nodes the
+/// indenter can reach; corners keep their sides' condition.
+fn sealed_nodes(scene: &Scene, mesh: &Mesh, contact: &[bool]) -> Vec<bool> {
+    let sealed = scene.indenter.as_ref().is_some_and(|ind| ind.sealed) && scene.material.has_pressure();
+    let q1q1 = mesh.order == 1;
+    (0..mesh.n_nodes())
+        .map(|n| sealed && (q1q1 || mesh.is_vertex(n)) && contact[n] && mesh.node_sides(n).all(|s| s == Side::Top))
+        .collect()
+}
+
+impl DofMap {
+    pub fn new(scene: &Scene, mesh: &Mesh, rank: usize, size: usize) -> DofMap {
+        let class = NodeClass::new(scene, mesh);
+        let mut map = DofMap::unnumbered(scene, mesh, rank, size);
+        map.number(scene, &class);
+        map.link_plate(&class);
+        map
+    }
+
+    /// The map before numbering: every unknown eliminated, every count zero.
+    /// The owners come first because the numbering follows them.
+    fn unnumbered(scene: &Scene, mesh: &Mesh, rank: usize, size: usize) -> DofMap {
+        let n_nodes = mesh.n_nodes();
+        let ne = mesh.n_elements();
         DofMap {
             rank,
             size,
-            node_dofs,
-            constrained_by,
-            node_owner,
-            node_global,
-            rank_start,
-            node_rank_start,
-            plate,
-            indenter,
-            contact_dof,
-            contact_dof_t,
-            drain_dof,
-            n_contact,
-            n_contact_t,
-            n_displacement: n_u,
-            n_pressure: n_p,
-            has_pressure,
+            node_dofs: vec![[NONE; 3]; n_nodes],
+            constrained_by: vec![[None; 2]; n_nodes],
+            node_owner: (0..n_nodes).map(|n| element_owner(ne, size, mesh.first_element_of_node(n)) as u32).collect(),
+            node_global: vec![NONE; n_nodes],
+            rank_start: Vec::with_capacity(size + 1),
+            node_rank_start: Vec::with_capacity(size + 1),
+            plate: None,
+            indenter: None,
+            contact_dof: vec![NONE; n_nodes],
+            contact_dof_t: vec![NONE; n_nodes],
+            drain_dof: vec![NONE; n_nodes],
+            n_contact: 0,
+            n_contact_t: 0,
+            n_displacement: 0,
+            n_pressure: 0,
+            has_pressure: scene.material.has_pressure(),
             elements: element_range(ne, rank, size),
+        }
+    }
+
+    /// Numbers nodes and unknowns rank by rank, so that each rank's block
+    /// is contiguous (PETSc's ownership ranges); the global unknowns close
+    /// the last rank's block.
+    fn number(&mut self, scene: &Scene, class: &NodeClass) {
+        let mut by_rank: Vec<Vec<usize>> = vec![Vec::new(); self.size];
+        for (n, &owner) in self.node_owner.iter().enumerate() {
+            by_rank[owner as usize].push(n);
+        }
+        let mut next = 0i32;
+        let mut next_node = 0i32;
+        for (r, nodes) in by_rank.iter().enumerate() {
+            self.rank_start.push(next as usize);
+            self.node_rank_start.push(next_node as usize);
+            for &n in nodes {
+                self.node_global[n] = next_node;
+                next_node += 1;
+                self.number_fields(n, class, &mut next);
+                self.number_multipliers(n, class, &mut next);
+            }
+            if r == self.size - 1 {
+                self.number_globals(scene, &mut next);
+            }
+        }
+        self.rank_start.push(next as usize);
+        self.node_rank_start.push(next_node as usize);
+    }
+
+    /// A node's displacement and pressure unknowns, in that order. Plate
+    /// components wait for `link_plate`: the plate's unknown is numbered
+    /// last.
+    fn number_fields(&mut self, n: usize, class: &NodeClass, next: &mut i32) {
+        for c in 0..2 {
+            match class.displacement[n][c] {
+                Component::Free => {
+                    self.node_dofs[n][c] = *next;
+                    *next += 1;
+                    self.n_displacement += 1;
+                }
+                Component::Eliminated(side) => self.constrained_by[n][c] = Some(side),
+                Component::Plate => {}
+            }
+        }
+        if class.pressure[n] {
+            self.node_dofs[n][2] = *next;
+            *next += 1;
+            self.n_pressure += 1;
+        }
+    }
+
+    /// A node's multipliers right after its fields, so that they live on the
+    /// rank that owns the node they constrain: the drainage flux, then the
+    /// normal and the tangential contact force.
+    fn number_multipliers(&mut self, n: usize, class: &NodeClass, next: &mut i32) {
+        if class.sealed[n] {
+            self.drain_dof[n] = *next;
+            *next += 1;
+        }
+        if class.contact[n] {
+            self.contact_dof[n] = *next;
+            *next += 1;
+            self.n_contact += 1;
+            if class.frictional {
+                self.contact_dof_t[n] = *next;
+                *next += 1;
+                self.n_contact_t += 1;
+            }
+        }
+    }
+
+    /// The unknowns that belong to no node: the plate's normal displacement
+    /// and, under force control, the indenter's depth (the force balance's
+    /// row). The caller puts them at the end of the last rank's block.
+    fn number_globals(&mut self, scene: &Scene, next: &mut i32) {
+        if let Some((side, _)) = scene.boundary.plate() {
+            self.plate = Some((*next, side));
+            *next += 1;
+            self.n_displacement += 1;
+        }
+        if scene.indenter.as_ref().is_some_and(|ind| ind.is_force_controlled()) {
+            self.indenter = Some(*next);
+            *next += 1;
+        }
+    }
+
+    /// Points every plate-linked component at the plate's one unknown, which
+    /// exists only once the numbering is done.
+    fn link_plate(&mut self, class: &NodeClass) {
+        if let Some((index, side)) = self.plate {
+            let c = side.normal_component();
+            for (d, kind) in self.node_dofs.iter_mut().zip(&class.displacement) {
+                if matches!(kind[c], Component::Plate) {
+                    d[c] = index;
+                }
+            }
         }
     }
 

@@ -488,6 +488,36 @@ pub fn friction_ncp(
 ) -> FrictionRow {
     debug_assert!(p.mu >= 0.0, "mu must be non-negative, got {}", p.mu);
     debug_assert!(p.c_n > 0.0 && p.c_t > 0.0, "c_n, c_t must be positive");
+    coulomb_return(lambda_n, lambda_t, circle, x, du, c_old, p, |_, _, _, slip| {
+        let stick = FrictionRow {
+            residual: p.c_t * slip.s,
+            d_lambda_n: 0.0,
+            d_lambda_t: 0.0,
+            d_u: [p.c_t * slip.ds_du[0], p.c_t * slip.ds_du[1]],
+            state: FrictionState::Stick,
+        };
+        (lambda_t - p.c_t * slip.s, stick)
+    })
+}
+
+/// The return map that `friction_ncp` and `elastic_stick_ncp` share: open
+/// off contact (with `normal_ncp`'s test, so the rows switch together),
+/// else stick while the trial is inside the cone, `|trial| < μ ξ`, else
+/// Coulomb's slip row `C_t = λ_t - μ ξ σ`, `σ = sign(trial)`. The two laws
+/// differ only in their trial and stick row: `stick` returns both, given
+/// the node's frame, `ξ`, the bound `μ ξ` and the slip increment, and is
+/// called only in contact.
+#[allow(clippy::too_many_arguments)]
+fn coulomb_return(
+    lambda_n: f64,
+    lambda_t: f64,
+    circle: &Circle,
+    x: [f64; 2],
+    du: [f64; 2],
+    c_old: [f64; 2],
+    p: &FrictionParams,
+    stick: impl FnOnce(&Frame, f64, f64, &SlipIncrement) -> (f64, FrictionRow),
+) -> FrictionRow {
     let fr = circle.frame(x);
     let a = augmented_normal(lambda_n, fr.r - circle.radius, p.c_n);
     if a <= 0.0 || a.is_nan() {
@@ -501,15 +531,9 @@ pub fn friction_ncp(
     }
     let bound = p.mu * a;
     let slip = slip_increment(circle, x, du, c_old);
-    let trial = lambda_t - p.c_t * slip.s;
+    let (trial, stick_row) = stick(&fr, a, bound, &slip);
     if trial.abs() < bound {
-        FrictionRow {
-            residual: p.c_t * slip.s,
-            d_lambda_n: 0.0,
-            d_lambda_t: 0.0,
-            d_u: [p.c_t * slip.ds_du[0], p.c_t * slip.ds_du[1]],
-            state: FrictionState::Stick,
-        }
+        stick_row
     } else {
         let sigma = if trial >= 0.0 { 1.0 } else { -1.0 };
         let k = p.mu * sigma * p.c_n;
@@ -611,58 +635,42 @@ pub fn elastic_stick_ncp(
     p: &FrictionParams,
 ) -> FrictionRow {
     debug_assert!(gamma_crit >= 0.0, "gamma_crit must not be negative, got {gamma_crit}");
-    let fr = circle.frame(x);
-    let a = augmented_normal(lambda_n, fr.r - circle.radius, p.c_n);
-    if a <= 0.0 || a.is_nan() {
-        return FrictionRow { residual: lambda_t, d_lambda_n: 0.0, d_lambda_t: 1.0, d_u: [0.0; 2], state: FrictionState::Open };
-    }
-    let bound = p.mu * a;
-    let slip = slip_increment(circle, x, du, c_old);
-    // k_s = μ ξ / γ_crit, N/m per m; infinite for exact stick. The stick
-    // branch needs μ ξ > 0; with μ = 0 the bound is 0 and only the slip
-    // branch is reached.
-    let k_s = if gamma_crit > 0.0 { bound / gamma_crit } else { f64::INFINITY };
-    let compliance = if bound > 0.0 { gamma_crit / bound } else { 0.0 };
-    let s_pl = slip.s + gamma_old + compliance * lambda_t;
-    let trial;
-    let stick_row;
-    if p.c_t <= k_s {
-        // a stiff stick: exact Coulomb's constant, C = c_t s_pl
-        trial = lambda_t - p.c_t * s_pl;
-        // ∂(1/k_s)/∂ξ = -compliance / ξ; ∂ξ/∂λ_n = 1, ∂ξ/∂u = -c_n n
-        let d_xi = -p.c_t * compliance * lambda_t / a;
-        stick_row = (p.c_t * s_pl, d_xi, p.c_t * compliance, [p.c_t * slip.ds_du[0], p.c_t * slip.ds_du[1]]);
-    } else {
-        // a soft stick: the constant is k_s itself, C = k_s s_pl =
-        // λ_t + k_s (γ_old + s), and the trial is the elastic predictor
-        // -k_s (γ_old + s). A constant above k_s would make the trial
-        // (1 - c_t/k_s) λ_t - ...: its sign opposite to λ_t's, and Newton
-        // flips the slip direction at every iterate (measured: 40
-        // iterations without convergence at mu = 0.01, gamma_crit = 10 um).
-        trial = -k_s * (slip.s + gamma_old);
-        let d_xi = p.mu / gamma_crit * (slip.s + gamma_old);
-        stick_row = (lambda_t + k_s * (slip.s + gamma_old), d_xi, 1.0, [k_s * slip.ds_du[0], k_s * slip.ds_du[1]]);
-    }
-    if trial.abs() < bound {
+    coulomb_return(lambda_n, lambda_t, circle, x, du, c_old, p, |fr, a, bound, slip| {
+        // k_s = μ ξ / γ_crit, N/m per m; infinite for exact stick. The stick
+        // branch needs μ ξ > 0; with μ = 0 the bound is 0 and only the slip
+        // branch is reached.
+        let k_s = if gamma_crit > 0.0 { bound / gamma_crit } else { f64::INFINITY };
+        let compliance = if bound > 0.0 { gamma_crit / bound } else { 0.0 };
+        let s_pl = slip.s + gamma_old + compliance * lambda_t;
+        let trial;
+        let stick_row;
+        if p.c_t <= k_s {
+            // a stiff stick: exact Coulomb's constant, C = c_t s_pl
+            trial = lambda_t - p.c_t * s_pl;
+            // ∂(1/k_s)/∂ξ = -compliance / ξ; ∂ξ/∂λ_n = 1, ∂ξ/∂u = -c_n n
+            let d_xi = -p.c_t * compliance * lambda_t / a;
+            stick_row = (p.c_t * s_pl, d_xi, p.c_t * compliance, [p.c_t * slip.ds_du[0], p.c_t * slip.ds_du[1]]);
+        } else {
+            // a soft stick: the constant is k_s itself, C = k_s s_pl =
+            // λ_t + k_s (γ_old + s), and the trial is the elastic predictor
+            // -k_s (γ_old + s). A constant above k_s would make the trial
+            // (1 - c_t/k_s) λ_t - ...: its sign opposite to λ_t's, and Newton
+            // flips the slip direction at every iterate (measured: 40
+            // iterations without convergence at mu = 0.01, gamma_crit = 10 um).
+            trial = -k_s * (slip.s + gamma_old);
+            let d_xi = p.mu / gamma_crit * (slip.s + gamma_old);
+            stick_row = (lambda_t + k_s * (slip.s + gamma_old), d_xi, 1.0, [k_s * slip.ds_du[0], k_s * slip.ds_du[1]]);
+        }
         let (residual, d_xi, d_lambda_t, c_ds) = stick_row;
-        FrictionRow {
+        let stick = FrictionRow {
             residual,
             d_lambda_n: d_xi,
             d_lambda_t,
             d_u: [c_ds[0] - d_xi * p.c_n * fr.n[0], c_ds[1] - d_xi * p.c_n * fr.n[1]],
             state: FrictionState::Stick,
-        }
-    } else {
-        let sigma = if trial >= 0.0 { 1.0 } else { -1.0 };
-        let k = p.mu * sigma * p.c_n;
-        FrictionRow {
-            residual: lambda_t - bound * sigma,
-            d_lambda_n: -p.mu * sigma,
-            d_lambda_t: 1.0,
-            d_u: [k * fr.n[0], k * fr.n[1]],
-            state: FrictionState::Slip,
-        }
-    }
+        };
+        (trial, stick)
+    })
 }
 
 /// The elastic slip `γ` (m) of a node at a converged state, from its
