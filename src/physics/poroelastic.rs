@@ -182,17 +182,25 @@ pub fn outflow_edge_matrix(re: &ReferenceElement, h: [f64; 2], vx: f64, tau: f64
 /// τ_K = h_ξ / (2 |vx|) (coth Pe_K - 1/Pe_K),   Pe_K = |vx| h_ξ / (2 D)
 /// ```
 ///
-/// The weight is the strong residual of the mass balance, so the term
-/// vanishes for the exact solution (consistent), and τ_K ~ h_ξ makes it
-/// vanish as the mesh is refined. Within an element the Darcy part of the
-/// residual is zero (∇²p = 0 for bilinear p). D = (k/η)(λ + 2G) is the
-/// consolidation coefficient, the diffusivity of ε_v. Adds to `c`.
+/// with h_ξ the streamwise node spacing of the displacement (half the
+/// element for Q2). The weight is the strong residual of the mass balance,
+/// but within an element its Darcy part is zero (∇²p = 0 for bilinear p),
+/// so the term does not vanish for the exact solution where diffusion
+/// balances the transport (the drainage layer): its effect on F_s is O(h)
+/// (VERIFICATION.md), and τ_K ~ h_ξ makes it vanish as the mesh is
+/// refined. D = (k/η)(λ + 2G) is the consolidation coefficient, the
+/// diffusivity of ε_v. Adds to `c`.
 pub fn supg_matrix(re: &ReferenceElement, h: [f64; 2], vx: f64, tau: f64, diffusivity: f64, c: &mut [f64]) {
     let n = local_size(re, true);
-    let pe = vx.abs() * h[0] / (2.0 * diffusivity);
+    // the streamwise length is the displacement's node spacing: ε_v = ∇·u
+    // of a Q2 field changes over h_ξ/2, so the element's h_ξ would upwind
+    // twice as much as the transport needs (and its O(h) error on F_s is
+    // twice as large: at 500 mm/s on R/120 −1.1 % against −0.2 %)
+    let h_xi = h[0] / re.u_order as f64;
+    let pe = vx.abs() * h_xi / (2.0 * diffusivity);
     // coth(Pe) - 1/Pe, with its small-Pe series (Pe/3) where it cancels
     let upwind = if pe < 1e-3 { pe / 3.0 } else { 1.0 / pe.tanh() - 1.0 / pe };
-    let tau_k = h[0] / (2.0 * vx.abs()) * upwind;
+    let tau_k = h_xi / (2.0 * vx.abs()) * upwind;
     let (jx, jy) = (2.0 / h[0], 2.0 / h[1]);
     let det = 0.25 * h[0] * h[1];
     let (nu, np, o) = (re.n_u, re.n_p, re.u_order);
@@ -619,8 +627,9 @@ mod tests {
         let (hx, hy, vx, tau, d) = (0.3, 0.2, -0.7, 2.0, 0.01);
         let mut c = vec![0.0; n * n];
         supg_matrix(&re, [hx, hy], vx, tau, d, &mut c);
-        let pe: f64 = 0.7 * hx / (2.0 * d);
-        let tau_k = hx / (2.0 * 0.7) * (1.0 / pe.tanh() - 1.0 / pe);
+        // the streamwise node spacing of Q2: hx / 2
+        let pe: f64 = 0.7 * (hx / 2.0) / (2.0 * d);
+        let tau_k = (hx / 2.0) / (2.0 * 0.7) * (1.0 / pe.tanh() - 1.0 / pe);
         let x = nodes(&re);
         let po = 2 * re.n_u;
         let apply = |u: &dyn Fn(f64, f64) -> (f64, f64), b: usize| -> f64 {
