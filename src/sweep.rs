@@ -51,6 +51,10 @@ struct SweepFile {
     /// Normal forces F_n, N/m, in place of depths (force control; steady
     /// sliding in the indenter's frame only).
     forces: Option<Spanned<Vec<f64>>>,
+    /// The depth (m) at which the scene's h_min and surface_h hold; at
+    /// another depth both scale with √(u_n / mesh_depth), as the contact's
+    /// half-width does (comoving, depths only).
+    mesh_depth: Option<N>,
     /// Sliding velocities V_s, m/s.
     velocities: Spanned<Vec<f64>>,
     /// Coulomb coefficients (default: the base scene's).
@@ -102,6 +106,8 @@ struct Sweep {
     /// `forces`.
     depths: Vec<f64>,
     forces: bool,
+    /// Scale the mesh with √(u_n / this depth) (`SweepFile::mesh_depth`).
+    mesh_depth: Option<f64>,
     velocities: Vec<f64>,
     frictions: Option<Vec<f64>>,
     distance: f64,
@@ -248,6 +254,13 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
         (Some(_), Some(v)) => return c.err("forces", v.span(), "and depths are two ways to load the indenter: give one".into()),
         (None, None) => return c.err("depths", f.velocities.span(), "is required (m), or forces (N/m) for steady sliding at a fixed normal force".into()),
     };
+    let mesh_depth = match &f.mesh_depth {
+        None => None,
+        Some(d) if !comoving || forces => {
+            return c.err("mesh_depth", d.span(), "is only for steady sliding solved in the indenter's frame under depth control (method = \"comoving\" with depths)".into())
+        }
+        Some(d) => Some(c.number("mesh_depth", d, |d| d > 0.0, "> 0 (m, the depth at which the scene's h_min holds)")?),
+    };
     let load_span = f.depths.as_ref().or(f.forces.as_ref()).expect("one of them").span();
     let required = |key: &str| c.error(key, load_span.clone(), "is required for method = \"transient\" and program = \"relaxation\"".into());
     let (distance, steps) = if comoving {
@@ -284,7 +297,7 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
             variants(c, "variant", v)?
         }
     };
-    Ok(Sweep { program, comoving, depths, forces, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
+    Ok(Sweep { program, comoving, depths, forces, mesh_depth, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
 }
 
 /// The loading program and its keys (each refused under the other program).
@@ -437,6 +450,16 @@ fn comoving_case(t: &mut toml::Table, s: &Sweep, c: &Case) -> Result<(), String>
     let left = ind.get("direction").and_then(|v| v.as_str()).unwrap_or("left") == "left";
     let x0 = ind.get("x0").and_then(|v| v.as_float()).unwrap_or(0.0);
     let mesh = t.get_mut("mesh").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [mesh]")?;
+    if let Some(d0) = s.mesh_depth {
+        // the same elements across the contact at every depth: a ∝ √u_n
+        // (a shallower contact on the same mesh is resolved more coarsely)
+        let scale = (reach_depth / d0).sqrt();
+        for k in ["h_min", "surface_h"] {
+            if let Some(h) = mesh.get(k).and_then(|v| v.as_float()) {
+                mesh.insert(k.into(), toml::Value::Float(h * scale));
+            }
+        }
+    }
     let h = mesh.get("h_min").and_then(|v| v.as_float()).unwrap_or(1e-3);
     // ahead R/6, behind R (where the gel re-swells after the contact has
     // passed): widening it to 2R moves F_s by 5e-6 (VERIFICATION.md)

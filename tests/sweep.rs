@@ -103,6 +103,7 @@ fn a_bad_sweep_file_is_refused_before_anything_runs() {
         ("[[variant]]\nlabel = \"w\"\nset = { \"mesh.elements\" = \"Q3\" }\n", "line 9: `variant[0]`: case \"u_n = 3.00 mm, V_s = 1.0000e0 mm/s\": `mesh.elements`: value \"Q3\""),
         ("[[variant]]\nlabel = \"w\"\nunset = [\"mesh.nothing\"]\n", "`mesh.nothing`"),
         ("[[variant]]\nlabel = \"w\"\n[[variant]]\nlabel = \"w\"\n", "line 11: `variant[1].label`: labels must be distinct"),
+        ("mesh_depth = 3e-3\n", "line 8: `mesh_depth`: is only for steady sliding solved in the indenter's frame under depth control"),
     ] {
         let body = format!("base = \"base.toml\"\ndepths = [3e-3]\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\nmethod = \"transient\"\n{text}");
         std::fs::write(dir.join("sweep.toml"), body).unwrap();
@@ -134,6 +135,15 @@ fn a_comoving_sweep_continues_each_curve_in_velocity() {
     // resists most
     let fs: Vec<f64> = [&slow, &mid, &fast].iter().map(|r| r["steady_state"]["F_s"].as_f64().unwrap()).collect();
     assert!(fs[1] > fs[0] && fs[1] > fs[2], "{fs:?}");
+    // mesh_depth: the scene's h_min holds at that depth and scales with
+    // the square root of the depth elsewhere (the contact's half-width)
+    std::fs::write(dir.join("scaled.toml"), "base = \"base.toml\"\ndepths = [0.75e-3]\nvelocities = [7.0e-4]\nmesh_depth = 3.0e-3\n").unwrap();
+    let o = porocontact(1, &["sweep", dir.join("scaled.toml").to_str().unwrap(), "--out", dir.join("scaled").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scene: toml::Table = std::fs::read_to_string(dir.join("scaled/un0.750mm_v7.0000e-4/scene.toml")).unwrap().parse().unwrap();
+    let base: toml::Table = small_base().parse().unwrap();
+    let h = |t: &toml::Table| t["mesh"]["h_min"].as_float().unwrap();
+    assert!((h(&scene) / h(&base) - 0.5).abs() < 1e-12, "h_min {} against {}: sqrt(0.75/3) = 0.5", h(&scene), h(&base));
     // the comoving method has no sliding path: its keys are refused
     std::fs::write(dir.join("bad.toml"), "base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [1e-3]\ndistance = 0.01\n").unwrap();
     let o = porocontact(1, &["sweep", dir.join("bad.toml").to_str().unwrap(), "--out", dir.join("bad").to_str().unwrap()]);
