@@ -467,9 +467,11 @@ fn comoving_case(t: &mut toml::Table, s: &Sweep, c: &Case) -> Result<(), String>
     let (ahead, behind) = (reach + radius / 6.0, reach + radius);
     let band = if left { [x0 - ahead, x0 + behind] } else { [x0 - behind, x0 + ahead] };
     mesh.insert("fine_x".into(), value(band));
-    let mut steady = toml::Table::new();
+    // the velocity into the scene's (or the variant's) [steady], which
+    // keeps its other keys (stabilization)
+    let steady = t.entry("steady").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let steady = steady.as_table_mut().ok_or("the scene's steady is not a table")?;
     steady.insert("velocity".into(), toml::Value::Float(c.velocity));
-    t.insert("steady".into(), toml::Value::Table(steady));
     Ok(())
 }
 

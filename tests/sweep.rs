@@ -137,10 +137,17 @@ fn a_comoving_sweep_continues_each_curve_in_velocity() {
     assert!(fs[1] > fs[0] && fs[1] > fs[2], "{fs:?}");
     // mesh_depth: the scene's h_min holds at that depth and scales with
     // the square root of the depth elsewhere (the contact's half-width)
-    std::fs::write(dir.join("scaled.toml"), "base = \"base.toml\"\ndepths = [0.75e-3]\nvelocities = [7.0e-4]\nmesh_depth = 3.0e-3\n").unwrap();
+    // (and a variant's [steady] keys reach the case beside the velocity)
+    std::fs::write(
+        dir.join("scaled.toml"),
+        "base = \"base.toml\"\ndepths = [0.75e-3]\nvelocities = [7.0e-4]\nmesh_depth = 3.0e-3\n[[variant]]\nlabel = \"plain\"\nset = { \"steady.stabilization\" = \"none\" }\n",
+    )
+    .unwrap();
     let o = porocontact(1, &["sweep", dir.join("scaled.toml").to_str().unwrap(), "--out", dir.join("scaled").to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let scene: toml::Table = std::fs::read_to_string(dir.join("scaled/un0.750mm_v7.0000e-4/scene.toml")).unwrap().parse().unwrap();
+    assert_eq!(scene["steady"]["stabilization"].as_str(), Some("none"), "{:?}", scene["steady"]);
+    assert_eq!(scene["steady"]["velocity"].as_float(), Some(7.0e-4));
     let base: toml::Table = small_base().parse().unwrap();
     let h = |t: &toml::Table| t["mesh"]["h_min"].as_float().unwrap();
     assert!((h(&scene) / h(&base) - 0.5).abs() < 1e-12, "h_min {} against {}: sqrt(0.75/3) = 0.5", h(&scene), h(&base));
