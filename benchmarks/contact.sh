@@ -7,19 +7,12 @@
 #   steps, at R/30 (the figures' resolution) and R/120 (the paper's);
 # then the whole Fig. 3 sweep (33 runs, two at a time; FIG3_OUT keeps it).
 # Prints Markdown tables.
-set -euo pipefail
-cd "$(dirname "$0")/.."
-source scripts/env.sh
-cargo build --release --quiet
-bin=$PWD/target/release/porocontact
-work=$(mktemp -d)
+source "$(dirname "$0")/lib.sh"
 sed 's/h_min = 1.0e-3/h_min = 2.5e-4/' configs/slide.toml > "$work/slide_r120.toml"
 row() { # label ranks scene [options]
   local label=$1 ranks=$2 scene=$3; shift 3
   local out="$work/out_$RANDOM"
-  local launch=()
-  [ "$ranks" -gt 1 ] && launch=(mpirun -n "$ranks")
-  OPENBLAS_NUM_THREADS=1 "${launch[@]}" "$bin" run "$scene" --out "$out" "$@" >/dev/null 2>&1
+  run_case "$ranks" "$scene" "$out" "$@"
   python3 - "$label" "$ranks" "$out" <<'PY'
 import csv, json, sys
 label, ranks, out = sys.argv[1:]

@@ -6,12 +6,8 @@
 # started from it (run --initial) sliding on 20 mm at 0.25 mm per step with
 # BDF2; with COLD=1 also the 0.7 mm/s transient from rest over 80 mm
 # (about 6 minutes). Prints the 5 mm windowed means against the steady values.
-set -euo pipefail
-cd "$(dirname "$0")/.."
-source scripts/env.sh
-cargo build --release --quiet
-bin=$PWD/target/release/porocontact
-work=${CROSSVAL_OUT:-$(mktemp -d)}
+BENCH_OUT=${CROSSVAL_OUT:-${BENCH_OUT:-}}
+source "$(dirname "$0")/lib.sh"
 mkdir -p "$work"
 python3 - "$work" <<'PY'
 import re, sys
@@ -59,11 +55,11 @@ for lo in [end - 0.01, end - 0.005]:
 PY
 }
 for v in v0p05 v0p7 v10; do
-  OPENBLAS_NUM_THREADS=1 "$bin" run "$work/steady_$v.toml" --out "$work/steady_$v" --quiet --force >/dev/null
-  OPENBLAS_NUM_THREADS=1 "$bin" run "$work/from_steady_$v.toml" --out "$work/from_steady_$v" --initial "$work/steady_$v" --quiet --force >/dev/null
+  run_case 1 "$work/steady_$v.toml" "$work/steady_$v" --quiet
+  run_case 1 "$work/from_steady_$v.toml" "$work/from_steady_$v" --initial "$work/steady_$v" --quiet
   report "$work/steady_$v" "$work/from_steady_$v"
 done
 if [ "${COLD:-0}" = 1 ]; then
-  OPENBLAS_NUM_THREADS=1 "$bin" run "$work/from_rest_v0p7.toml" --out "$work/from_rest_v0p7" --quiet --force >/dev/null
+  run_case 1 "$work/from_rest_v0p7.toml" "$work/from_rest_v0p7" --quiet
   echo "from rest:"; report "$work/steady_v0p7" "$work/from_rest_v0p7"
 fi

@@ -7,13 +7,8 @@
 # - u_n = 2 mm, 30-500 mm/s: halved twice (about 17 GB and 6 min per case).
 # Prints, per point, the change of F_s from the figure's mesh. About an
 # hour on two cores; LADDER_OUT keeps the runs.
-set -euo pipefail
-cd "$(dirname "$0")/.."
-source scripts/env.sh
-cargo build --release --quiet
-bin=$PWD/target/release/porocontact
-work=${LADDER_OUT:-$(mktemp -d)}
-mkdir -p "$work"
+BENCH_OUT=${LADDER_OUT:-${BENCH_OUT:-}}
+source "$(dirname "$0")/lib.sh"
 base=$PWD/configs/slide.toml
 all="[1.0e-5, 3.0e-5, 1.0e-4, 2.0e-4, 5.0e-4, 1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 1.0e-1, 5.0e-1]"
 variant() { # label h_min

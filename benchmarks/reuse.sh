@@ -10,19 +10,12 @@
 # - the Fig. 8 relaxation sweep (18 runs, configs/sweep_fig8.toml), the
 #   baseline through PETSC_OPTIONS.
 # Prints Markdown tables; each result must equal the baseline's to 1e-6.
-set -euo pipefail
-cd "$(dirname "$0")/.."
-source scripts/env.sh
-cargo build --release --quiet
-bin=$PWD/target/release/porocontact
-work=$(mktemp -d)
+source "$(dirname "$0")/lib.sh"
 sed 's/h_min = 1.0e-3/h_min = 2.5e-4/' configs/slide.toml > "$work/slide_r120.toml"
 row() { # label ranks scene [options]
   local label=$1 ranks=$2 scene=$3; shift 3
   local out="$work/out_$RANDOM"
-  local launch=()
-  [ "$ranks" -gt 1 ] && launch=(mpirun -n "$ranks")
-  OPENBLAS_NUM_THREADS=1 "${launch[@]}" "$bin" run "$scene" --out "$out" --quiet "$@" >/dev/null 2>&1
+  run_case "$ranks" "$scene" "$out" --quiet "$@"
   python3 - "$label" "$ranks" "$out" <<'PY'
 import csv, json, sys
 label, ranks, out = sys.argv[1:]
