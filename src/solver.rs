@@ -122,7 +122,7 @@ fn apply_defaults(scene: &Scene, options: &ProgramOptions, applied: &mut Vec<(St
         if scene.steady.is_some() {
             // From a nearby velocity's state (`--guess`) the residual starts
             // tiny and the first semismooth step, which moves the drainage
-            // layer and the contact's edge nodes, raises it 1e4-fold before
+            // layer and the contact's edge nodes, raises it 2e4-fold before
             // converging in two more: SNES's divergence test stopped those
             // solves (500 mm/s from 100 mm/s at R/240), which then restarted
             // from rest through the depth ramp, 9 times slower. The iteration
