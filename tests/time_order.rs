@@ -96,6 +96,36 @@ fn bdf2_with_friction_gives_the_same_run_on_two_ranks_and_after_a_resume() {
 }
 
 #[test]
+fn a_cut_bdf2_step_gives_the_run_scheduled_with_that_step_in_halves() {
+    // step 15 (the 9th of the slide: dt = 0.7143 s, a BDF2 step) is rejected
+    // once and retried as two halves: BDF2's ratios are then 0.5, 1 and 2,
+    // with U_(n-1) kept over the cut. The same steps scheduled as stages
+    // (stage boundaries are not kinks: BDF2 and its history carry on)
+    // must give the same run, to Newton's tolerance: 1e-8 of F_n.
+    let scene = small_slide_bdf2();
+    let dir = workdir("order_bdf2_cut");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, &scene).unwrap();
+    let cut = dir.join("out");
+    let mut c = command(2);
+    c.args(["run", path.to_str().unwrap(), "--out", cut.to_str().unwrap()]).env("POROCONTACT_REJECT_STEP", "15");
+    let o = c.output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("step 15 ") && err.contains("POROCONTACT_REJECT_STEP") && err.contains("retrying with dt = 3.571e-1"), "{err}");
+    let dt = (14.586 - 0.3) / 20.0;
+    let (t8, t9) = (0.3 + 8.0 * dt, 0.3 + 9.0 * dt);
+    let halves = edit(&scene, "until = 14.586\nsteps = 20", &format!("until = {t8:.17e}\nsteps = 8\n[[time.stage]]\nuntil = {t9:.17e}\nsteps = 2\n[[time.stage]]\nuntil = 14.586\nsteps = 11"));
+    let planned = run_scene("order_bdf2_halves", &halves, 1, &[]);
+    assert_eq!(history(&cut).len(), 27, "6 + 20 steps and the extra half");
+    max_difference(&planned, &cut, 1e-8);
+    // and the half steps are BDF2's: backward Euler's halves differ
+    let be = run_scene("order_bdf2_halves_be", &halves.replace(BDF2, ""), 1, &[]);
+    let (fb, fe) = (last(&planned)["F_s"], last(&be)["F_s"]);
+    assert!((fb - fe).abs() > 1e-4 * fe.abs(), "BDF2 {fb} against backward Euler {fe}");
+}
+
+#[test]
 fn a_bdf_order_porocontact_does_not_run_is_refused() {
     let dir = workdir("order_bad");
     let path = dir.join("scene.toml");

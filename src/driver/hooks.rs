@@ -17,6 +17,10 @@ pub struct Hooks {
     /// POROCONTACT_INJECT_ABORT=RANK:STEP: that rank dies in that step
     /// (abort), as it does when an allocation fails.
     pub abort: Option<(usize, usize)>,
+    /// POROCONTACT_REJECT_STEP=N: the first solve of step N is treated as a
+    /// failed Newton solve on every rank, so the step is cut and retried
+    /// (a step cut where it is wanted, with no change to the solver).
+    pub reject_step: Option<usize>,
 }
 
 impl Hooks {
@@ -26,12 +30,15 @@ impl Hooks {
             let parsed = v.split_once(':').and_then(|(r, s)| Some((r.trim().parse().ok()?, s.trim().parse().ok()?)));
             parsed.map(Some).ok_or(format!("{name} = \"{v}\" is not allowed: must be RANK:STEP, e.g. 1:3"))
         };
-        let stop_in_step = match std::env::var("POROCONTACT_STOP_AFTER_STEP") {
-            Err(_) => None,
-            Ok(v) => Some(v.trim().parse().map_err(|_| format!("POROCONTACT_STOP_AFTER_STEP = \"{v}\" is not allowed: must be a step number >= 1"))?),
+        let step = |name: &str| -> Result<Option<usize>, String> {
+            match std::env::var(name) {
+                Err(_) => Ok(None),
+                Ok(v) => v.trim().parse().ok().filter(|&n: &usize| n >= 1).map(Some).ok_or(format!("{name} = \"{v}\" is not allowed: must be a step number >= 1")),
+            }
         };
         Ok(Hooks {
-            stop_in_step,
+            stop_in_step: step("POROCONTACT_STOP_AFTER_STEP")?,
+            reject_step: step("POROCONTACT_REJECT_STEP")?,
             nan: rank_step("POROCONTACT_INJECT_NAN")?,
             failure: rank_step("POROCONTACT_INJECT_FAILURE")?,
             abort: rank_step("POROCONTACT_INJECT_ABORT")?,

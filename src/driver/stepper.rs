@@ -20,6 +20,13 @@ use crate::petsc::{self, StepReport, Vector};
 /// Consecutive halvings of a scheduled step before a run gives up.
 pub const MAX_CUTS: usize = 10;
 
+/// The largest step growth over the last step that keeps the last step's
+/// trend (the predictor, BDF2's second past state): 2, with room for the
+/// rounding of step times, so that a step scheduled at exactly twice the
+/// last (after halves) is not taken as a larger one (BDF2 is zero-stable
+/// up to 1 + √2).
+const MAX_STEP_RATIO: f64 = 2.0 * (1.0 + 1e-9);
+
 /// An accepted step.
 pub struct Accepted {
     pub info: StepInfo,
@@ -210,8 +217,12 @@ impl Stepper {
             }
             self.fire_hooks(ctx);
             self.predict(ctx)?;
-            let report = ctx.ts.step()?;
+            let mut report = ctx.ts.step()?;
             ctx.sim.borrow_mut().inject_nan = false;
+            if self.hooks.reject_step == Some(self.step + 1) && self.cuts == 0 && report.converged {
+                report.converged = false;
+                report.snes_reason = "rejected by POROCONTACT_REJECT_STEP (test hook)".into();
+            }
             let t = match &self.planned {
                 Some(_) => *self.targets.last().unwrap(),
                 None => ctx.ts.time()?,
@@ -258,7 +269,7 @@ impl Stepper {
             (Some(_), Some(h), Some(&target)) if !kink => Some((h, (target - t_prev) / h)),
             _ => None,
         };
-        let guess = trend.filter(|&(_, ratio)| self.contact && self.cuts == 0 && ctx.options.predictor && ratio <= 2.0).map(|(_, ratio)| ratio);
+        let guess = trend.filter(|&(_, ratio)| self.contact && self.cuts == 0 && ctx.options.predictor && ratio <= MAX_STEP_RATIO).map(|(_, ratio)| ratio);
         self.set_bdf2(ctx, trend)?;
         {
             let mut s = ctx.sim.borrow_mut();
@@ -299,7 +310,7 @@ impl Stepper {
             };
         }
         let bdf2 = match (trend, &self.bdf2_previous) {
-            (Some((h, ratio)), Some(previous)) if ratio <= 2.0 => Some(Bdf2 { previous_dt: h, previous: previous.clone() }),
+            (Some((h, ratio)), Some(previous)) if ratio <= MAX_STEP_RATIO => Some(Bdf2 { previous_dt: h, previous: previous.clone() }),
             _ => None,
         };
         ctx.sim.borrow_mut().bdf2 = bdf2;
