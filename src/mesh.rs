@@ -56,6 +56,12 @@ pub struct MeshSpec {
     /// the top surface and the rows grow from there to `h_min` (a surface
     /// layer: the drainage layer of fast sliding is D/V thin).
     pub surface_h: Option<f64>,
+    /// Bands [x0, x1] inside the fine box with columns of `refine_h` (and
+    /// columns that grow from them by `growth`, at least 1.2, to h_min):
+    /// the contact's edges in fast steady sliding, where the drainage layer
+    /// ends and the contact set's last nodes sit. Sorted and disjoint.
+    pub refine_x: Vec<[f64; 2]>,
+    pub refine_h: Option<f64>,
 }
 
 /// The four sides, in the order used everywhere: left, right, bottom, top.
@@ -119,6 +125,72 @@ pub fn graded_axis(lo: f64, hi: f64, fine_lo: f64, fine_hi: f64, h: f64, growth:
     x
 }
 
+/// The horizontal edges: `graded_axis`, with the fine box's columns
+/// refined in the bands of `refine_x`: uniform at refine_h inside a band,
+/// growing from its sides by the growth (at least 1.2) to h_min.
+pub fn horizontal_axis(spec: &MeshSpec) -> Vec<f64> {
+    let xe = graded_axis(spec.x[0], spec.x[1], spec.fine_x[0], spec.fine_x[1], spec.h_min, spec.growth);
+    let Some(hr) = spec.refine_h.filter(|_| !spec.refine_x.is_empty()) else { return xe };
+    let (lo, hi, h) = (spec.fine_x[0], spec.fine_x[1], spec.h_min);
+    let g = spec.growth.max(1.2);
+    // the fine box as alternating gaps and bands: (start, end, size at the
+    // start, size at the end) for a gap, graded; a band is uniform
+    let mut edges: Vec<f64> = xe.iter().copied().filter(|&x| x < lo - 1e-12 * h).collect();
+    let mut at = lo;
+    let mut left_size = h;
+    for band in &spec.refine_x {
+        edges.extend(graded_gap(at, band[0], left_size, hr, h, g));
+        edges.extend(uniform(band[0], band[1], hr));
+        at = band[1];
+        left_size = hr;
+    }
+    edges.extend(graded_gap(at, hi, left_size, h, h, g));
+    edges.push(hi);
+    edges.extend(xe.iter().copied().filter(|&x| x > hi + 1e-12 * h));
+    edges
+}
+
+/// The left edges of uniform cells of at most `size` filling [a, b].
+fn uniform(a: f64, b: f64, size: f64) -> Vec<f64> {
+    let n = ((b - a) / size - 1e-9).ceil().max(1.0) as usize;
+    (0..n).map(|k| a + (b - a) * k as f64 / n as f64).collect()
+}
+
+/// The left edges of cells filling [a, b]: sizes grow by g from `sa` at a
+/// and from `sb` at b to at most `h` in between, scaled to fit.
+fn graded_gap(a: f64, b: f64, sa: f64, sb: f64, h: f64, g: f64) -> Vec<f64> {
+    if b - a <= 1e-12 * h {
+        return Vec::new();
+    }
+    let ramp = |s0: f64| -> Vec<f64> {
+        let mut v = Vec::new();
+        let mut s = s0;
+        while s < h * (1.0 - 1e-12) {
+            v.push(s);
+            s *= g;
+        }
+        v
+    };
+    let (left, right) = (ramp(sa), ramp(sb));
+    let graded: f64 = left.iter().chain(&right).sum();
+    let mut sizes = left.clone();
+    if graded < b - a {
+        let n = ((b - a - graded) / h - 1e-9).ceil().max(1.0) as usize;
+        sizes.extend(std::iter::repeat((b - a - graded) / n as f64).take(n));
+    }
+    sizes.extend(right.iter().rev());
+    let scale = (b - a) / sizes.iter().sum::<f64>();
+    let mut x = a;
+    sizes
+        .iter()
+        .map(|s| {
+            let left_edge = x;
+            x += s * scale;
+            left_edge
+        })
+        .collect()
+}
+
 /// Sizes h*r, h*r^2, ... covering `length`, scaled to fit it exactly.
 /// The vertical edges: `graded_axis`, with the surface layer of `surface_h`
 /// in the fine box's top: rows of surface_h, surface_h g, surface_h g², ...
@@ -179,7 +251,7 @@ pub fn mean_element_length(xe: &[f64], [lo, hi]: [f64; 2]) -> Option<f64> {
 
 /// The number of elements a mesh specification gives (for validation).
 pub fn cell_count(spec: &MeshSpec) -> usize {
-    let nx = graded_axis(spec.x[0], spec.x[1], spec.fine_x[0], spec.fine_x[1], spec.h_min, spec.growth).len() - 1;
+    let nx = horizontal_axis(spec).len() - 1;
     let ny = vertical_axis(spec).len() - 1;
     nx * ny
 }
@@ -200,7 +272,7 @@ pub struct Mesh {
 
 impl Mesh {
     pub fn new(spec: &MeshSpec) -> Mesh {
-        let xe = graded_axis(spec.x[0], spec.x[1], spec.fine_x[0], spec.fine_x[1], spec.h_min, spec.growth);
+        let xe = horizontal_axis(spec);
         let ye = vertical_axis(spec);
         let order = spec.elements.displacement_order();
         let refine = |e: &[f64]| -> Vec<f64> {
@@ -374,6 +446,8 @@ mod tests {
             h_min: 0.01,
             growth: 1.3,
             surface_h: Some(0.01 / 16.0),
+            refine_x: Vec::new(),
+            refine_h: None,
         };
         let y = vertical_axis(&spec);
         let h: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
@@ -391,6 +465,37 @@ mod tests {
     }
 
     #[test]
+    fn refined_bands_have_their_size_and_grow_to_the_fine_size() {
+        let spec = MeshSpec {
+            x: [-1.0, 1.0],
+            y: [-1.0, 0.0],
+            elements: ElementPair::Q2Q1,
+            fine_x: [-0.1, 0.1],
+            fine_y: [-0.1, 0.0],
+            h_min: 0.01,
+            growth: 1.3,
+            surface_h: None,
+            refine_x: vec![[-0.05, -0.04], [0.03, 0.035]],
+            refine_h: Some(0.001),
+        };
+        let x = horizontal_axis(&spec);
+        assert!(x.windows(2).all(|w| w[1] > w[0]), "increasing");
+        assert_eq!((x[0], *x.last().unwrap()), (-1.0, 1.0));
+        for p in [-0.1, -0.05, -0.04, 0.03, 0.035, 0.1] {
+            assert!(x.iter().any(|&v| (v - p).abs() < 1e-14), "an edge at {p}");
+        }
+        let size_at = |p: f64| x.windows(2).find(|w| w[0] <= p && p < w[1]).map(|w| w[1] - w[0]).unwrap();
+        assert!((size_at(-0.045) - 0.001).abs() < 1e-12 && (size_at(0.032) - 0.001).abs() < 1e-12);
+        assert!(size_at(0.0) <= 0.01 + 1e-12 && size_at(0.0) > 0.005, "h_min between the bands");
+        // neighbours differ by at most the growth (scaled to fit: 10 % slack)
+        for w in x.windows(3).filter(|w| w[0] >= -0.1 && w[2] <= 0.1) {
+            let r = (w[2] - w[1]).max(w[1] - w[0]) / (w[2] - w[1]).min(w[1] - w[0]);
+            assert!(r < 1.3 * 1.1, "ratio {r} at {}", w[1]);
+        }
+        assert_eq!(cell_count(&spec), (x.len() - 1) * (vertical_axis(&spec).len() - 1));
+    }
+
+    #[test]
     fn node_owner_element_is_adjacent() {
         let spec = MeshSpec {
             x: [0.0, 1.0],
@@ -401,6 +506,8 @@ mod tests {
             h_min: 0.25,
             growth: 1.0,
             surface_h: None,
+            refine_x: Vec::new(),
+            refine_h: None,
         };
         let m = Mesh::new(&spec);
         let mut nodes = Vec::new();

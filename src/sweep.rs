@@ -51,9 +51,10 @@ struct SweepFile {
     /// Normal forces F_n, N/m, in place of depths (force control; steady
     /// sliding in the indenter's frame only).
     forces: Option<Spanned<Vec<f64>>>,
-    /// The depth (m) at which the scene's h_min and surface_h hold; at
-    /// another depth both scale with √(u_n / mesh_depth), as the contact's
-    /// half-width does (comoving, depths only).
+    /// The depth (m) at which the scene's h_min, surface_h and edge bands
+    /// (refine_x about the indenter, refine_h) hold; at another depth they
+    /// scale with √(u_n / mesh_depth), as the contact's half-width does
+    /// (comoving, depths only).
     mesh_depth: Option<N>,
     /// Sliding velocities V_s, m/s.
     velocities: Spanned<Vec<f64>>,
@@ -454,10 +455,22 @@ fn comoving_case(t: &mut toml::Table, s: &Sweep, c: &Case) -> Result<(), String>
         // the same elements across the contact at every depth: a ∝ √u_n
         // (a shallower contact on the same mesh is resolved more coarsely)
         let scale = (reach_depth / d0).sqrt();
-        for k in ["h_min", "surface_h"] {
+        for k in ["h_min", "surface_h", "refine_h"] {
             if let Some(h) = mesh.get(k).and_then(|v| v.as_float()) {
                 mesh.insert(k.into(), toml::Value::Float(h * scale));
             }
+        }
+        // the edge bands follow the contact's edges: about the indenter
+        if let Some(bands) = mesh.get("refine_x").and_then(|v| v.as_array()) {
+            let scaled: Option<Vec<[f64; 2]>> = bands
+                .iter()
+                .map(|b| {
+                    let b = b.as_array().filter(|b| b.len() == 2)?;
+                    let (lo, hi) = (b[0].as_float()?, b[1].as_float()?);
+                    Some([x0 + (lo - x0) * scale, x0 + (hi - x0) * scale])
+                })
+                .collect();
+            mesh.insert("refine_x".into(), value(scaled.ok_or("the base scene's mesh.refine_x is not a list of [x0, x1] pairs (m)")?));
         }
     }
     let h = mesh.get("h_min").and_then(|v| v.as_float()).unwrap_or(1e-3);

@@ -36,6 +36,10 @@ fn a_steady_scene_refuses_time_stages_shear_a_missing_indenter_and_bad_keys_befo
         ("steady.stabilization", edit(&edit(&base, "velocity = 0.7e-3", "velocity = 0.7e-3\nstabilization = \"supg\""), "elements = \"Q2Q1\"", "elements = \"Q1Q1\""), "needs mesh.elements = \"Q2Q1\""),
         ("mesh.surface_h", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nsurface_h = 2.0e-3"), "in (0, h_min"),
         ("mesh.surface_h", edit(&edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nsurface_h = 1.0e-4"), "fine_y = [-0.01, 0.0]", "fine_y = [-0.01, -0.002]"), "reach the top surface"),
+        ("mesh.refine_x", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[-0.02, -0.004]]\nrefine_h = 2.5e-4"), "not inside the fine box"),
+        ("mesh.refine_x", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[0.004, 0.006], [-0.006, -0.004]]\nrefine_h = 2.5e-4"), "sorted and apart"),
+        ("mesh.refine_h", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[-0.006, -0.004]]\nrefine_h = 2.0e-3"), "in (0, h_min"),
+        ("mesh.refine_h", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_h = 2.5e-4"), "needs mesh.refine_x"),
     ];
     for (key, scene, words) in cases {
         let dir = workdir(&format!("steady_refused_{}_{}", key.replace('.', "_"), words.len()));

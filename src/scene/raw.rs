@@ -80,6 +80,8 @@ pub struct Mesh {
     pub fine_y: Option<Spanned<Pair>>,
     pub growth: Option<N>,
     pub surface_h: Option<N>,
+    pub refine_x: Option<Spanned<Vec<Pair>>>,
+    pub refine_h: Option<N>,
 }
 
 #[derive(Deserialize)]

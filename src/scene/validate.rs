@@ -162,12 +162,45 @@ impl raw::Mesh {
                 Some(c.number("mesh.surface_h", v, |s| s > 0.0 && s <= h_min, &format!("in (0, h_min = {}] m (the top row's height)", show(h_min)))?)
             }
         };
-        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h };
+        let (refine_x, refine_h) = self.refinement(c, fine_x, h_min)?;
+        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h, refine_x, refine_h };
         let cells = crate::mesh::cell_count(&spec);
         if cells > 20_000_000 {
             return c.err("mesh.h_min", self.h_min.span(), format!("gives {cells} elements: at most 20000000 are allowed"));
         }
         Ok(spec)
+    }
+}
+
+impl raw::Mesh {
+    /// `refine_x` (bands inside fine_x, sorted and apart) with `refine_h`
+    /// (in (0, h_min]): both or neither.
+    fn refinement(&self, c: &Checker, fine_x: [f64; 2], h_min: f64) -> Result<(Vec<[f64; 2]>, Option<f64>), SceneError> {
+        let (bands, size) = match (&self.refine_x, &self.refine_h) {
+            (None, None) => return Ok((Vec::new(), None)),
+            (Some(b), Some(s)) => (b, s),
+            (Some(b), None) => return c.err("mesh.refine_x", b.span(), "needs mesh.refine_h, the columns' width in the bands (m)".into()),
+            (None, Some(s)) => return c.err("mesh.refine_h", s.span(), "needs mesh.refine_x, the bands [[x0, x1], ...] to refine (m)".into()),
+        };
+        let refine_h = c.number("mesh.refine_h", size, |s| s > 0.0 && s <= h_min, &format!("in (0, h_min = {}] m (the columns' width in the bands)", show(h_min)))?;
+        let mut out: Vec<[f64; 2]> = Vec::new();
+        for (i, Pair([a, b])) in bands.get_ref().iter().enumerate() {
+            let (a, b) = (*a, *b);
+            if !(a.is_finite() && b.is_finite()) || a >= b {
+                return c.err("mesh.refine_x", bands.span(), format!("band {i} = [{}, {}] is not an interval: must be [min, max] with min < max (m)", show(a), show(b)));
+            }
+            if a < fine_x[0] || b > fine_x[1] {
+                return c.err("mesh.refine_x", bands.span(), format!("band {i} = [{}, {}] is not inside the fine box fine_x = [{}, {}]", show(a), show(b), show(fine_x[0]), show(fine_x[1])));
+            }
+            if let Some(last) = out.last().filter(|l| a <= l[1]) {
+                return c.err("mesh.refine_x", bands.get_ref().get(i).map(|_| bands.span()).unwrap_or(0..0), format!("band {i} = [{}, {}] must start after band {} ends ({}): sorted and apart", show(a), show(b), i - 1, show(last[1])));
+            }
+            out.push([a, b]);
+        }
+        if out.is_empty() {
+            return c.err("mesh.refine_x", bands.span(), "an empty list: give [[x0, x1], ...] or leave refine_x out".into());
+        }
+        Ok((out, Some(refine_h)))
     }
 }
 
