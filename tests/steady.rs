@@ -167,6 +167,31 @@ fn a_steady_run_writes_the_files_of_a_transient_run() {
 }
 
 #[test]
+fn a_steady_run_says_when_the_contact_edges_miss_the_edge_bands() {
+    let base = small_steady(0.7e-3);
+    let plain = run_json(&run_scene("steady_bands_none", &base, 1, &[]));
+    assert!(plain["steady_state"]["edges_outside_bands"].is_null(), "no bands, nothing to check");
+    let (l, r) = (plain["steady_state"]["a_left"].as_f64().unwrap(), plain["steady_state"]["a_right"].as_f64().unwrap());
+    let banded = |name: &str, bands: String| -> (serde_json::Value, String) {
+        let dir = workdir(name);
+        let path = dir.join("scene.toml");
+        std::fs::write(&path, edit(&base, "h_min = 2.0e-3", &format!("h_min = 2.0e-3\nrefine_x = {bands}\nrefine_h = 1.0e-3"))).unwrap();
+        let out = dir.join("out");
+        let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(o.status.success(), "{err}");
+        (run_json(&out), err)
+    };
+    // bands 4 mm either side of each edge (the nodes are 1 mm apart)
+    let (on, err) = banded("steady_bands_on", format!("[[{}, {}], [{}, {}]]", -l - 4e-3, -l + 4e-3, r - 4e-3, r + 4e-3));
+    assert_eq!(on["steady_state"]["edges_outside_bands"], serde_json::json!([]), "{err}");
+    assert!(!err.contains("outside the bands"), "{err}");
+    let (off, err) = banded("steady_bands_off", "[[-0.014, -0.012], [0.02, 0.025]]".into());
+    assert_eq!(off["steady_state"]["edges_outside_bands"], serde_json::json!(["left", "right"]));
+    assert!(err.contains("the contact's left and right edges lie outside the bands of mesh.refine_x"), "{err}");
+}
+
+#[test]
 fn the_inflow_condition_makes_fast_sliding_undrained_on_a_short_domain() {
     // On a domain only 20 R long the part of ε_v that is constant along a
     // streamline is cheap: without the inflow condition (ε_v = 0 where the

@@ -175,6 +175,17 @@ pub fn run(
         if ctx.rank == 0 && reversals > 0 {
             eprintln!("porocontact: the slip of {reversals} contact node(s) runs against the sliding: the steady friction law assumes one slip direction");
         }
+        let outside = edges_outside_bands(&contact.profile, &scene.mesh.refine_x);
+        if let (Some(state), false) = (steady.state.as_mut(), scene.mesh.refine_x.is_empty()) {
+            state["edges_outside_bands"] = serde_json::json!(outside);
+        }
+        if ctx.rank == 0 && !outside.is_empty() {
+            let which = if outside.len() == 2 { "left and right edges lie".to_string() } else { format!("{} edge lies", outside[0]) };
+            eprintln!(
+                "porocontact: the contact's {which} outside the bands of mesh.refine_x {:?} (m): move the bands there, or the last node in contact jumps from mesh to mesh (F_s scatters by up to 1 % at fast sliding)",
+                scene.mesh.refine_x
+            );
+        }
         let position = Position { stage: 0, stage_steps: 1, targets: Vec::new(), previous_time: None, last_dt: None, previous: None };
         outputs.checkpoint(&mut ctx, &info, position, &steady, Ok(()))?;
         Ok((End::Completed, Forces { normal: contact.normal_force, shear: contact.shear_force }))
@@ -319,4 +330,56 @@ fn slip_reversals(profile: &str) -> usize {
         // the slip along ξ is -vx dx/dX: against -vx where dx ≤ 0
         .filter(|&k| pts[k + 1].0 - pts[k - 1].0 <= 0.0)
         .count()
+}
+
+/// The contact's edges (`left`, `right`) that do not lie inside a band of
+/// `bands`: an edge lies between its side's outermost node in contact and
+/// the next node out, in reference coordinates (the profile's x_ref), and
+/// that whole interval must be inside one band. Empty without bands.
+fn edges_outside_bands(profile: &str, bands: &[[f64; 2]]) -> Vec<&'static str> {
+    if bands.is_empty() {
+        return Vec::new();
+    }
+    // (x_ref, active) along the surface
+    let mut pts: Vec<(f64, bool)> = profile
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Some((f.get(9)?.parse().ok()?, *f.get(6)? == "1"))
+        })
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (Some(first), Some(last)) = (pts.iter().position(|p| p.1), pts.iter().rposition(|p| p.1)) else { return Vec::new() };
+    let inside = |lo: f64, hi: f64| bands.iter().any(|b| b[0] <= lo && hi <= b[1]);
+    let left = (pts[first.saturating_sub(1)].0, pts[first].0);
+    let right = (pts[last].0, pts[(last + 1).min(pts.len() - 1)].0);
+    [("left", left), ("right", right)].into_iter().filter(|(_, (lo, hi))| !inside(*lo, *hi)).map(|(side, _)| side).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::edges_outside_bands;
+
+    /// A profile of surface nodes at x_ref = -4..4 (mm as m), in contact
+    /// for |x| <= 2.
+    fn profile() -> String {
+        let mut s = String::from("x,y,theta,lambda_n,contact_pressure,gap,active,shear_traction,stick,x_ref,force_x,force_y\n");
+        for k in -4..=4 {
+            let x = k as f64;
+            s += &format!("{x},0,0,0,0,0,{},0,0,{x},0,0\n", u8::from(x.abs() <= 2.0));
+        }
+        s
+    }
+
+    #[test]
+    fn an_edge_is_inside_a_band_only_with_the_node_gap_beyond_it() {
+        let p = profile();
+        assert!(edges_outside_bands(&p, &[]).is_empty(), "no bands, nothing to check");
+        assert!(edges_outside_bands(&p, &[[-3.5, -1.5], [1.5, 3.5]]).is_empty());
+        // the left edge lies in [-3, -2]: a band ending at -2.5 misses it
+        assert_eq!(edges_outside_bands(&p, &[[-3.5, -2.5], [1.5, 3.5]]), ["left"]);
+        assert_eq!(edges_outside_bands(&p, &[[-3.5, -1.5]]), ["right"]);
+        assert_eq!(edges_outside_bands(&p, &[[-1.0, 1.0]]), ["left", "right"]);
+    }
 }
