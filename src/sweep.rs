@@ -56,6 +56,11 @@ struct SweepFile {
     /// scale with √(u_n / mesh_depth), as the contact's half-width does
     /// (comoving, depths only).
     mesh_depth: Option<N>,
+    /// The normal force (N/m) at which the scene's h_min, surface_h and
+    /// edge bands hold; at another force they scale with √(F_n /
+    /// mesh_force), as plane-strain Hertz's half-width does (comoving,
+    /// forces only).
+    mesh_force: Option<N>,
     /// Sliding velocities V_s, m/s.
     velocities: Spanned<Vec<f64>>,
     /// Coulomb coefficients (default: the base scene's).
@@ -109,6 +114,8 @@ struct Sweep {
     forces: bool,
     /// Scale the mesh with √(u_n / this depth) (`SweepFile::mesh_depth`).
     mesh_depth: Option<f64>,
+    /// Scale the mesh with √(F_n / this force) (`SweepFile::mesh_force`).
+    mesh_force: Option<f64>,
     velocities: Vec<f64>,
     frictions: Option<Vec<f64>>,
     distance: f64,
@@ -258,9 +265,16 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
     let mesh_depth = match &f.mesh_depth {
         None => None,
         Some(d) if !comoving || forces => {
-            return c.err("mesh_depth", d.span(), "is only for steady sliding solved in the indenter's frame under depth control (method = \"comoving\" with depths)".into())
+            return c.err("mesh_depth", d.span(), "is only for steady sliding solved in the indenter's frame under depth control (method = \"comoving\" with depths); with forces, mesh_force scales the mesh".into())
         }
         Some(d) => Some(c.number("mesh_depth", d, |d| d > 0.0, "> 0 (m, the depth at which the scene's h_min holds)")?),
+    };
+    let mesh_force = match &f.mesh_force {
+        None => None,
+        Some(v) if !comoving || !forces => {
+            return c.err("mesh_force", v.span(), "is only for steady sliding solved in the indenter's frame under force control (method = \"comoving\" with forces); with depths, mesh_depth scales the mesh".into())
+        }
+        Some(v) => Some(c.number("mesh_force", v, |v| v > 0.0, "> 0 (N/m, the normal force at which the scene's h_min holds)")?),
     };
     let load_span = f.depths.as_ref().or(f.forces.as_ref()).expect("one of them").span();
     let required = |key: &str| c.error(key, load_span.clone(), "is required for method = \"transient\" and program = \"relaxation\"".into());
@@ -298,7 +312,7 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
             variants(c, "variant", v)?
         }
     };
-    Ok(Sweep { program, comoving, depths, forces, mesh_depth, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
+    Ok(Sweep { program, comoving, depths, forces, mesh_depth, mesh_force, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
 }
 
 /// The loading program and its keys (each refused under the other program).
@@ -451,10 +465,15 @@ fn comoving_case(t: &mut toml::Table, s: &Sweep, c: &Case) -> Result<(), String>
     let left = ind.get("direction").and_then(|v| v.as_str()).unwrap_or("left") == "left";
     let x0 = ind.get("x0").and_then(|v| v.as_float()).unwrap_or(0.0);
     let mesh = t.get_mut("mesh").and_then(|v| v.as_table_mut()).ok_or("the base scene has no [mesh]")?;
-    if let Some(d0) = s.mesh_depth {
-        // the same elements across the contact at every depth: a ∝ √u_n
-        // (a shallower contact on the same mesh is resolved more coarsely)
-        let scale = (reach_depth / d0).sqrt();
+    // the same elements across the contact at every load: a ∝ √u_n, and
+    // a ∝ √F_n (plane-strain Hertz); a smaller contact on the same mesh is
+    // resolved more coarsely. Under force control c.depth is the force.
+    let scale = match (s.mesh_depth, s.mesh_force) {
+        (Some(d0), _) => Some((reach_depth / d0).sqrt()),
+        (None, Some(f0)) => Some((c.depth / f0).sqrt()),
+        (None, None) => None,
+    };
+    if let Some(scale) = scale {
         for k in ["h_min", "surface_h", "refine_h"] {
             if let Some(h) = mesh.get(k).and_then(|v| v.as_float()) {
                 mesh.insert(k.into(), toml::Value::Float(h * scale));
