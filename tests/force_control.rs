@@ -239,20 +239,10 @@ fn a_force_sweep_draws_the_friction_coefficient_against_pe_1() {
     // mesh_force: the scene's mesh holds at that force and scales with
     // √(F_n / mesh_force) elsewhere (plane-strain Hertz: a ∝ √F), edge
     // bands about the indenter included
-    std::fs::write(
-        dir.join("scaled.toml"),
-        "base = \"base.toml\"\nforces = [15.0]\nvelocities = [7.0e-4]\nmesh_force = 60.0\n[[variant]]\nlabel = \"banded\"\nset = { \"mesh.refine_x\" = [[-0.008, -0.004], [0.004, 0.006]], \"mesh.refine_h\" = 5.0e-4 }\n",
-    )
-    .unwrap();
-    let o = porocontact(1, &["sweep", dir.join("scaled.toml").to_str().unwrap(), "--out", dir.join("scaled").to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let scene: toml::Table = std::fs::read_to_string(dir.join("scaled/Fn15.000_v7.0000e-4/scene.toml")).unwrap().parse().unwrap();
-    let base: toml::Table = small_indent_mesh(&config("slide.toml")).parse().unwrap();
-    let h = |t: &toml::Table| t["mesh"]["h_min"].as_float().unwrap();
-    assert!((h(&scene) / h(&base) - 0.5).abs() < 1e-12, "h_min {} against {}: sqrt(15/60) = 0.5", h(&scene), h(&base));
-    assert_eq!(scene["mesh"]["refine_h"].as_float(), Some(2.5e-4));
-    let bands: Vec<f64> = scene["mesh"]["refine_x"].as_array().unwrap().iter().flat_map(|b| b.as_array().unwrap().iter().map(|v| v.as_float().unwrap())).collect();
-    assert_eq!(bands, [-0.004, -0.002, 0.002, 0.003]);
+    let sweep = format!("base = \"base.toml\"\nforces = [15.0]\nvelocities = [7.0e-4]\nmesh_force = 60.0\n[[variant]]\nlabel = \"banded\"\nset = {{ {EDGE_BANDS} }}\n");
+    let scene = sweep_case_scene(&dir, "scaled", &sweep, "Fn15.000_v7.0000e-4");
+    // sqrt(15/60) = 0.5
+    assert_mesh_halved(&scene, &small_indent_mesh(&config("slide.toml")).parse().unwrap());
     // each scaling goes with its own control
     for (file, key) in [("base = \"base.toml\"\nforces = [15.0]\nvelocities = [7.0e-4]\nmesh_depth = 3.0e-3\n", "`mesh_depth`: is only"), ("base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [7.0e-4]\nmesh_force = 60.0\n", "`mesh_force`: is only")] {
         std::fs::write(dir.join("mixed.toml"), file).unwrap();

@@ -138,23 +138,12 @@ fn a_comoving_sweep_continues_each_curve_in_velocity() {
     // mesh_depth: the scene's h_min holds at that depth and scales with
     // the square root of the depth elsewhere (the contact's half-width)
     // (and a variant's [steady] keys reach the case beside the velocity)
-    std::fs::write(
-        dir.join("scaled.toml"),
-        "base = \"base.toml\"\ndepths = [0.75e-3]\nvelocities = [7.0e-4]\nmesh_depth = 3.0e-3\n[[variant]]\nlabel = \"plain\"\nset = { \"steady.stabilization\" = \"none\", \"mesh.refine_x\" = [[-0.008, -0.004], [0.004, 0.006]], \"mesh.refine_h\" = 5.0e-4 }\n",
-    )
-    .unwrap();
-    let o = porocontact(1, &["sweep", dir.join("scaled.toml").to_str().unwrap(), "--out", dir.join("scaled").to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let scene: toml::Table = std::fs::read_to_string(dir.join("scaled/un0.750mm_v7.0000e-4/scene.toml")).unwrap().parse().unwrap();
+    let sweep = format!("base = \"base.toml\"\ndepths = [0.75e-3]\nvelocities = [7.0e-4]\nmesh_depth = 3.0e-3\n[[variant]]\nlabel = \"plain\"\nset = {{ \"steady.stabilization\" = \"none\", {EDGE_BANDS} }}\n");
+    let scene = sweep_case_scene(&dir, "scaled", &sweep, "un0.750mm_v7.0000e-4");
     assert_eq!(scene["steady"]["stabilization"].as_str(), Some("none"), "{:?}", scene["steady"]);
     assert_eq!(scene["steady"]["velocity"].as_float(), Some(7.0e-4));
-    let base: toml::Table = small_base().parse().unwrap();
-    let h = |t: &toml::Table| t["mesh"]["h_min"].as_float().unwrap();
-    assert!((h(&scene) / h(&base) - 0.5).abs() < 1e-12, "h_min {} against {}: sqrt(0.75/3) = 0.5", h(&scene), h(&base));
-    // the edge bands scale about the indenter (x0 = 0) with the same factor
-    assert_eq!(scene["mesh"]["refine_h"].as_float(), Some(2.5e-4));
-    let bands: Vec<f64> = scene["mesh"]["refine_x"].as_array().unwrap().iter().flat_map(|b| b.as_array().unwrap().iter().map(|v| v.as_float().unwrap())).collect();
-    assert_eq!(bands, [-0.004, -0.002, 0.002, 0.003]);
+    // sqrt(0.75/3) = 0.5, the edge bands about the indenter too
+    assert_mesh_halved(&scene, &small_base().parse().unwrap());
     // the comoving method has no sliding path: its keys are refused
     std::fs::write(dir.join("bad.toml"), "base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [1e-3]\ndistance = 0.01\n").unwrap();
     let o = porocontact(1, &["sweep", dir.join("bad.toml").to_str().unwrap(), "--out", dir.join("bad").to_str().unwrap()]);

@@ -130,3 +130,27 @@ pub fn small_indent_mesh(scene: &str) -> String {
     let s = edit(&s, "h_min = 1.0e-3", "h_min = 2.0e-3");
     edit(&s, "growth = 1.3", "growth = 2.0")
 }
+
+/// The edge bands that `EDGE_BANDS` (given at the sweep's mesh_depth or
+/// mesh_force, with refine_h = 5e-4) become at half the contact's width.
+pub const EDGE_BANDS: &str = "\"mesh.refine_x\" = [[-0.008, -0.004], [0.004, 0.006]], \"mesh.refine_h\" = 5.0e-4";
+
+/// Run the sweep file `text` in `dir` (as `name`.toml) and return the
+/// scene of its case `case`.
+pub fn sweep_case_scene(dir: &Path, name: &str, text: &str, case: &str) -> toml::Table {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
+    let o = porocontact(1, &["sweep", file.to_str().unwrap(), "--out", dir.join(name).to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(dir.join(name).join(case).join("scene.toml")).unwrap().parse().unwrap()
+}
+
+/// A sweep case's mesh is `base`'s scaled by 1/2 (h_min, refine_h, and the
+/// bands of `EDGE_BANDS` about the indenter at x0 = 0).
+pub fn assert_mesh_halved(scene: &toml::Table, base: &toml::Table) {
+    let h = |t: &toml::Table| t["mesh"]["h_min"].as_float().unwrap();
+    assert!((h(scene) / h(base) - 0.5).abs() < 1e-12, "h_min {} against {}", h(scene), h(base));
+    assert_eq!(scene["mesh"]["refine_h"].as_float(), Some(2.5e-4));
+    let bands: Vec<f64> = scene["mesh"]["refine_x"].as_array().unwrap().iter().flat_map(|b| b.as_array().unwrap().iter().map(|v| v.as_float().unwrap())).collect();
+    assert_eq!(bands, [-0.004, -0.002, 0.002, 0.003]);
+}
