@@ -58,8 +58,9 @@ pub struct MeshSpec {
     pub surface_h: Option<f64>,
     /// Bands [x0, x1] inside the fine box with columns of `refine_h` (and
     /// columns that grow from them by `growth`, at least 1.2, to h_min):
-    /// the contact's edges in fast steady sliding, where the drainage layer
-    /// ends and the contact set's last nodes sit. Sorted and disjoint.
+    /// the contact's edges, whose last nodes in contact otherwise jump from
+    /// mesh to mesh. Sorted, with room for the growing columns beside each
+    /// (`band_ramp_length`; the scene checks both).
     pub refine_x: Vec<[f64; 2]>,
     pub refine_h: Option<f64>,
 }
@@ -156,27 +157,41 @@ fn uniform(a: f64, b: f64, size: f64) -> Vec<f64> {
     (0..n).map(|k| a + (b - a) * k as f64 / n as f64).collect()
 }
 
+/// The cells growing by `g` from `s0` until they reach `h` (`s0` first).
+fn ramp(s0: f64, h: f64, g: f64) -> Vec<f64> {
+    let mut v = Vec::new();
+    let mut s = s0;
+    while s < h * (1.0 - 1e-12) {
+        v.push(s);
+        s *= g;
+    }
+    v
+}
+
+/// The length the columns of a band need to grow from `refine_h` back to
+/// `h_min` beside it (the growth at least 1.2, as in `horizontal_axis`):
+/// the least gap between a band and the fine box's side, and half the
+/// least gap between two bands.
+pub fn band_ramp_length(refine_h: f64, h_min: f64, growth: f64) -> f64 {
+    ramp(refine_h, h_min, growth.max(1.2)).iter().sum()
+}
+
 /// The left edges of cells filling [a, b]: sizes grow by g from `sa` at a
-/// and from `sb` at b to at most `h` in between, scaled to fit.
+/// and from `sb` at b to at most `h` in between, scaled to fit (the scene
+/// keeps b - a at least the two ramps' length).
 fn graded_gap(a: f64, b: f64, sa: f64, sb: f64, h: f64, g: f64) -> Vec<f64> {
     if b - a <= 1e-12 * h {
         return Vec::new();
     }
-    let ramp = |s0: f64| -> Vec<f64> {
-        let mut v = Vec::new();
-        let mut s = s0;
-        while s < h * (1.0 - 1e-12) {
-            v.push(s);
-            s *= g;
-        }
-        v
-    };
-    let (left, right) = (ramp(sa), ramp(sb));
+    let (left, right) = (ramp(sa, h, g), ramp(sb, h, g));
     let graded: f64 = left.iter().chain(&right).sum();
     let mut sizes = left.clone();
-    if graded < b - a {
-        let n = ((b - a - graded) / h - 1e-9).ceil().max(1.0) as usize;
-        sizes.extend(std::iter::repeat((b - a - graded) / n as f64).take(n));
+    let rest = b - a - graded;
+    // cells of at most h between the ramps; a rest under h/2 stretches the
+    // ramps instead of making one small cell between two large ones
+    let n = (rest / h - 1e-9).ceil().max(0.0) as usize;
+    if n > 1 || (n == 1 && rest >= 0.5 * h) {
+        sizes.extend(std::iter::repeat(rest / n as f64).take(n));
     }
     sizes.extend(right.iter().rev());
     let scale = (b - a) / sizes.iter().sum::<f64>();

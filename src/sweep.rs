@@ -485,7 +485,8 @@ fn comoving_case(t: &mut toml::Table, s: &Sweep, c: &Case) -> Result<(), String>
                 .iter()
                 .map(|b| {
                     let b = b.as_array().filter(|b| b.len() == 2)?;
-                    let (lo, hi) = (b[0].as_float()?, b[1].as_float()?);
+                    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+                    let (lo, hi) = (num(&b[0])?, num(&b[1])?);
                     Some([x0 + (lo - x0) * scale, x0 + (hi - x0) * scale])
                 })
                 .collect();

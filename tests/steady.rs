@@ -40,6 +40,12 @@ fn a_steady_scene_refuses_time_stages_shear_a_missing_indenter_and_bad_keys_befo
         ("mesh.refine_x", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[0.004, 0.006], [-0.006, -0.004]]\nrefine_h = 2.5e-4"), "sorted and apart"),
         ("mesh.refine_h", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[-0.006, -0.004]]\nrefine_h = 2.0e-3"), "in (0, h_min"),
         ("mesh.refine_h", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_h = 2.5e-4"), "needs mesh.refine_x"),
+        // the columns from 0.25 mm back to 1 mm need 3.19 mm beside a band
+        ("mesh.refine_x", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[-0.014, -0.004]]\nrefine_h = 2.5e-4"), "its columns need 3.189e-3 m"),
+        ("mesh.refine_x", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[-0.008, -0.004], [-0.002, 0.001]]\nrefine_h = 2.5e-4"), "from band 0"),
+        ("mesh.refine_x", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[0.004, 0.029]]\nrefine_h = 2.5e-4"), "the last band ends"),
+        ("mesh.refine_x", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[-0.006, -0.0059]]\nrefine_h = 2.5e-4"), "narrower than refine_h"),
+        ("mesh.refine_h", edit(&base, "h_min = 1.0e-3", "h_min = 1.0e-3\nrefine_x = [[-0.006, 0.006]]\nrefine_h = 1.0e-9"), "columns in the bands"),
     ];
     for (key, scene, words) in cases {
         let dir = workdir(&format!("steady_refused_{}_{}", key.replace('.', "_"), words.len()));

@@ -351,10 +351,16 @@ fn edges_outside_bands(profile: &str, bands: &[[f64; 2]]) -> Vec<&'static str> {
         .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (Some(first), Some(last)) = (pts.iter().position(|p| p.1), pts.iter().rposition(|p| p.1)) else { return Vec::new() };
-    let inside = |lo: f64, hi: f64| bands.iter().any(|b| b[0] <= lo && hi <= b[1]);
-    let left = (pts[first.saturating_sub(1)].0, pts[first].0);
-    let right = (pts[last].0, pts[(last + 1).min(pts.len() - 1)].0);
-    [("left", left), ("right", right)].into_iter().filter(|(_, (lo, hi))| !inside(*lo, *hi)).map(|(side, _)| side).collect()
+    // the profile's x_ref is printed to 12 digits: a node on a band's end
+    // may read a few 1e-15 m outside it
+    let inside = |lo: f64, hi: f64| bands.iter().any(|b| {
+        let tol = 1e-9 * (b[1] - b[0]);
+        b[0] - tol <= lo && hi <= b[1] + tol
+    });
+    // a contact that reaches the profile's end has no edge node pair there
+    let left = (first > 0).then(|| (pts[first - 1].0, pts[first].0));
+    let right = (last + 1 < pts.len()).then(|| (pts[last].0, pts[last + 1].0));
+    [("left", left), ("right", right)].into_iter().filter(|(_, edge)| !edge.is_some_and(|(lo, hi)| inside(lo, hi))).map(|(side, _)| side).collect()
 }
 
 #[cfg(test)]
@@ -381,5 +387,10 @@ mod tests {
         assert_eq!(edges_outside_bands(&p, &[[-3.5, -2.5], [1.5, 3.5]]), ["left"]);
         assert_eq!(edges_outside_bands(&p, &[[-3.5, -1.5]]), ["right"]);
         assert_eq!(edges_outside_bands(&p, &[[-1.0, 1.0]]), ["left", "right"]);
+        // a node a rounding error outside a band's end is on it
+        assert!(edges_outside_bands(&p, &[[-3.0 + 1e-15, -1.5], [1.5, 3.0 - 1e-15]]).is_empty());
+        // a contact up to the profile's last node has no right edge inside
+        let reaching = profile().replace(",0,0,0,0,0,0,0,0,4,0,0", ",0,0,0,0,0,1,0,0,4,0,0");
+        assert_eq!(edges_outside_bands(&reaching, &[[-3.5, -1.5], [1.5, 4.5]]), ["right"]);
     }
 }

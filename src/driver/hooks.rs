@@ -19,7 +19,9 @@ pub struct Hooks {
     pub abort: Option<(usize, usize)>,
     /// POROCONTACT_REJECT_STEP=N: the first solve of step N is treated as a
     /// failed Newton solve on every rank, so the step is cut and retried
-    /// (a step cut where it is wanted, with no change to the solver).
+    /// (a step cut where it is wanted, with no change to the solver). For
+    /// scheduled stages only: in an adaptive stage TS has accepted the step
+    /// and cuts its own.
     pub reject_step: Option<usize>,
 }
 

@@ -23,9 +23,10 @@ pub const MAX_CUTS: usize = 10;
 /// The largest step growth over the last step that keeps the last step's
 /// trend (the predictor, BDF2's second past state): 2, with room for the
 /// rounding of step times, so that a step scheduled at exactly twice the
-/// last (after halves) is not taken as a larger one (BDF2 is zero-stable
-/// up to 1 + √2).
-const MAX_STEP_RATIO: f64 = 2.0 * (1.0 + 1e-9);
+/// last (after halves) is not taken as a larger one. The room covers
+/// t/dt up to 1e9 (the ratio's rounding is about 2e-16 t/dt); BDF2 is
+/// zero-stable up to 1 + √2.
+const MAX_STEP_RATIO: f64 = 2.0 * (1.0 + 1e-6);
 
 /// An accepted step.
 pub struct Accepted {
@@ -219,7 +220,7 @@ impl Stepper {
             self.predict(ctx)?;
             let mut report = ctx.ts.step()?;
             ctx.sim.borrow_mut().inject_nan = false;
-            if self.hooks.reject_step == Some(self.step + 1) && self.cuts == 0 && report.converged {
+            if self.planned.is_some() && self.hooks.reject_step == Some(self.step + 1) && self.cuts == 0 && report.converged {
                 report.converged = false;
                 report.snes_reason = "rejected by POROCONTACT_REJECT_STEP (test hook)".into();
             }

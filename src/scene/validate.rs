@@ -10,7 +10,7 @@ use super::{
     SceneError, Side, SideBc, SolidBc, Spacing, Stage, SteadySpec,
 };
 use crate::config::{show, Checker};
-use crate::mesh::{graded_axis, mean_element_length};
+use crate::mesh::{horizontal_axis, mean_element_length};
 
 impl raw::Scene {
     pub fn validate(self, text: &str) -> Result<Scene, SceneError> {
@@ -162,7 +162,7 @@ impl raw::Mesh {
                 Some(c.number("mesh.surface_h", v, |s| s > 0.0 && s <= h_min, &format!("in (0, h_min = {}] m (the top row's height)", show(h_min)))?)
             }
         };
-        let (refine_x, refine_h) = self.refinement(c, fine_x, h_min)?;
+        let (refine_x, refine_h) = self.refinement(c, fine_x, h_min, growth)?;
         let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h, refine_x, refine_h };
         let cells = crate::mesh::cell_count(&spec);
         if cells > 20_000_000 {
@@ -173,9 +173,10 @@ impl raw::Mesh {
 }
 
 impl raw::Mesh {
-    /// `refine_x` (bands inside fine_x, sorted and apart) with `refine_h`
-    /// (in (0, h_min]): both or neither.
-    fn refinement(&self, c: &Checker, fine_x: [f64; 2], h_min: f64) -> Result<(Vec<[f64; 2]>, Option<f64>), SceneError> {
+    /// `refine_x` (bands inside fine_x, sorted, each at least refine_h wide,
+    /// with room beside each for its columns to grow back to h_min) with
+    /// `refine_h` (in (0, h_min]): both or neither.
+    fn refinement(&self, c: &Checker, fine_x: [f64; 2], h_min: f64, growth: f64) -> Result<(Vec<[f64; 2]>, Option<f64>), SceneError> {
         let (bands, size) = match (&self.refine_x, &self.refine_h) {
             (None, None) => return Ok((Vec::new(), None)),
             (Some(b), Some(s)) => (b, s),
@@ -193,12 +194,33 @@ impl raw::Mesh {
                 return c.err("mesh.refine_x", bands.span(), format!("band {i} = [{}, {}] is not inside the fine box fine_x = [{}, {}]", show(a), show(b), show(fine_x[0]), show(fine_x[1])));
             }
             if let Some(last) = out.last().filter(|l| a <= l[1]) {
-                return c.err("mesh.refine_x", bands.get_ref().get(i).map(|_| bands.span()).unwrap_or(0..0), format!("band {i} = [{}, {}] must start after band {} ends ({}): sorted and apart", show(a), show(b), i - 1, show(last[1])));
+                return c.err("mesh.refine_x", bands.span(), format!("band {i} = [{}, {}] must start after band {} ends ({}): sorted and apart", show(a), show(b), i - 1, show(last[1])));
+            }
+            if b - a < refine_h * (1.0 - 1e-9) {
+                return c.err("mesh.refine_x", bands.span(), format!("band {i} = [{}, {}] is narrower than refine_h = {} m: a band holds whole columns", show(a), show(b), show(refine_h)));
+            }
+            // the columns grow from refine_h back to h_min beside each band
+            let ramp = crate::mesh::band_ramp_length(refine_h, h_min, growth);
+            let (room, beside, need) = match out.last() {
+                None => (a - fine_x[0], "the fine box's side".to_string(), ramp),
+                Some(last) => (a - last[1], format!("band {}", i - 1), 2.0 * ramp),
+            };
+            if room < need * (1.0 - 1e-9) {
+                return c.err("mesh.refine_x", bands.span(), format!("band {i} = [{}, {}] is {room:.3e} m from {beside}: its columns need {need:.3e} m to grow from refine_h back to h_min there (move it, or widen fine_x)", show(a), show(b)));
             }
             out.push([a, b]);
         }
-        if out.is_empty() {
+        let Some(&[_, end]) = out.last() else {
             return c.err("mesh.refine_x", bands.span(), "an empty list: give [[x0, x1], ...] or leave refine_x out".into());
+        };
+        let ramp = crate::mesh::band_ramp_length(refine_h, h_min, growth);
+        if fine_x[1] - end < ramp * (1.0 - 1e-9) {
+            return c.err("mesh.refine_x", bands.span(), format!("the last band ends {:.3e} m from the fine box's side: its columns need {ramp:.3e} m to grow from refine_h back to h_min there (move it, or widen fine_x)", fine_x[1] - end));
+        }
+        // before the axis is built: its columns are allocated
+        let columns: f64 = out.iter().map(|[a, b]| (b - a) / refine_h).sum();
+        if columns > 1.0e6 {
+            return c.err("mesh.refine_h", size.span(), format!("gives {columns:.0} columns in the bands: at most 1000000 are allowed"));
         }
         Ok((out, Some(refine_h)))
     }
@@ -502,7 +524,7 @@ impl raw::Indenter {
             return Ok((Some(gamma), None));
         }
         let fraction = c.number(key, v, |f| f > 0.0 && f < 1.0, "in (0, 1) (a fraction of the average element length of the contact surface; ABAQUS's default is 0.005)")?;
-        let xe = graded_axis(mesh.x[0], mesh.x[1], mesh.fine_x[0], mesh.fine_x[1], mesh.h_min, mesh.growth);
+        let xe = horizontal_axis(mesh);
         // ABAQUS averages over "all contact elements in the model": the
         // surface that can touch (the window), or the whole top if that is
         // the slave surface of the model
