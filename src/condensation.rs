@@ -22,6 +22,12 @@
 //! factored (A changes only with dt; the solves for the nodes entering
 //! together are done in one multi-right-hand-side pass).
 //!
+//! Those solves give the whole columns W = A⁻¹ P, and where they fit in
+//! memory (`COLUMN_BUDGET`) they are kept: then x = y - W z, and one
+//! condensed solve costs one solve with A's factor, not two. A single
+//! solve reads the whole factor (about 20 ms at 30k unknowns), W z only
+//! the condensed columns (2-3 ms there).
+//!
 //! Every rank builds the same small system from the gathered blocks and the
 //! gathered columns; the vectors stay distributed.
 
@@ -36,6 +42,11 @@ use crate::petsc::{self, CallbackError, DenseMat, DirectSolver, FactorReuse, Lag
 pub const BLOCK: usize = 16;
 
 /// A's part of a contact node's block: nothing on the displacement rows,
+/// The memory the whole columns of A⁻¹ may take, summed over the ranks
+/// (bytes): 1 GB holds 4300 columns at R/30 (29k unknowns) and 700 at
+/// R/120 (174k); beyond it a condensed solve solves twice.
+const COLUMN_BUDGET: usize = 1 << 30;
+
 /// the identity on the multiplier rows.
 pub fn bulk_block() -> [f64; BLOCK] {
     let mut t = [0.0; BLOCK];
@@ -51,8 +62,10 @@ pub struct CondensationStats {
     pub bulk_factorizations: usize,
     /// Solves with its factor for the columns of S.
     pub column_solves: usize,
-    /// Preconditioner applications (two solves each).
+    /// Preconditioner applications (one solve each with the whole columns
+    /// kept, else two), and those that solved twice.
     pub applications: usize,
+    pub second_solves: usize,
     /// Solves with a factorization of the whole Jacobian, in stages whose
     /// dt changes at every step, and the factorizations they made (a
     /// factor is kept over a step's Newton iterations).
@@ -79,6 +92,11 @@ pub struct ContactCondensation {
     column_row: HashMap<i32, usize>,
     /// A⁻¹ e_j at the contact displacement unknowns, for the j solved so far.
     columns: HashMap<i32, Vec<f64>>,
+    /// This rank's part of the whole column A⁻¹ e_j, for the j whose
+    /// columns fit in `COLUMN_BUDGET`; `keep_whole` false: never keep them
+    /// (`-porocontact_condensed_columns 0`, the two-solve path).
+    whole: HashMap<i32, Vec<f64>>,
+    keep_whole: bool,
     bulk: Mat,
     solver: DirectSolver,
     /// The whole Jacobian's own factorization, for stages whose dt changes
@@ -113,7 +131,7 @@ impl ContactCondensation {
     /// the same) and the dof map; `template` has the system's layout.
     /// `direct_policy` decides when the direct path (stages whose dt
     /// changes every step) rebuilds the whole Jacobian's factor.
-    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat, direct_policy: FactorReuse) -> petsc::Result<ContactCondensation> {
+    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat, direct_policy: FactorReuse, keep_whole: bool) -> petsc::Result<ContactCondensation> {
         let comm = petsc::comm_world();
         let owner = |g: i32| dofs.rank_start.partition_point(|&s| s <= g as usize) - 1;
         let mut nodes = Vec::new();
@@ -149,6 +167,8 @@ impl ContactCondensation {
             blocks_scatter,
             column_row,
             columns: HashMap::new(),
+            whole: HashMap::new(),
+            keep_whole,
             bulk,
             solver,
             direct,
@@ -182,6 +202,7 @@ impl ContactCondensation {
     pub fn set_bulk(&mut self, values: &[f64]) -> petsc::Result<()> {
         self.bulk.set_values_coo(values)?;
         self.columns.clear();
+        self.whole.clear();
         self.stats.bulk_factorizations += 1;
         Ok(())
     }
@@ -248,6 +269,7 @@ impl ContactCondensation {
     fn solve_columns(&mut self, missing: &[i32]) -> petsc::Result<()> {
         const BLOCK_RHS: usize = 64;
         let n_local = self.work.local_size()?;
+        let n_global = self.work.global_size()?;
         let comm = petsc::comm_world();
         for chunk in missing.chunks(BLOCK_RHS) {
             let mut b = DenseMat::new(comm, n_local, chunk.len())?;
@@ -275,7 +297,14 @@ impl ContactCondensation {
                 for (&dof, &row) in &self.column_row {
                     column[row] = at[self.gather_pos[&dof]];
                 }
+                drop(at);
                 self.columns.insert(g, column);
+                // the same count on every rank (the column list is common):
+                // all keep it or none does
+                if self.keep_whole && (self.whole.len() + 1) * n_global * 8 <= COLUMN_BUDGET {
+                    let w = self.work.read()?;
+                    self.whole.insert(g, w.to_vec());
+                }
             }
         }
         Ok(())
@@ -342,13 +371,34 @@ impl ShellPreconditioner for ContactCondensation {
             }
         }
         self.solver.solve(&self.work, &mut self.y)?;
-        if !self.sigma.is_empty() {
-            let at = self.scatter.gather(&self.y)?;
-            let ys = nalgebra::DVector::from_iterator(self.sigma.len(), self.sigma.iter().map(|g| at[self.gather_pos[g]]));
-            drop(at);
-            let rhs = &self.e_sigma * ys;
-            let z = self.lu.as_ref().expect("factored with the blocks").solve(&rhs).ok_or("the condensed contact system is singular")?;
-            let (lo, hi) = x.ownership_range()?;
+        if self.sigma.is_empty() {
+            x.copy_from(&self.y)?;
+            return Ok(());
+        }
+        let at = self.scatter.gather(&self.y)?;
+        let ys = nalgebra::DVector::from_iterator(self.sigma.len(), self.sigma.iter().map(|g| at[self.gather_pos[g]]));
+        drop(at);
+        let rhs = &self.e_sigma * ys;
+        let z = self.lu.as_ref().expect("factored with the blocks").solve(&rhs).ok_or("the condensed contact system is singular")?;
+        let (lo, hi) = x.ownership_range()?;
+        // x = A⁻¹ (r - P z): with the whole columns, y - W z (A⁻¹ e_g = e_g
+        // at a multiplier, whose row and column of A are the identity's);
+        // the same choice on every rank (the column lists are common)
+        let whole = self.sigma.iter().all(|g| !self.column_row.contains_key(g) || self.whole.contains_key(g));
+        if whole {
+            x.copy_from(&self.y)?;
+            let mut xv = x.write()?;
+            for (a, g) in self.sigma.iter().enumerate() {
+                match self.whole.get(g) {
+                    Some(w) => xv.iter_mut().zip(w).for_each(|(xi, wi)| *xi -= z[a] * wi),
+                    None if (lo..hi).contains(&(*g as usize)) => xv[*g as usize - lo] -= z[a],
+                    None => {}
+                }
+            }
+            return Ok(());
+        }
+        self.stats.second_solves += 1;
+        {
             let mut w = self.work.write()?;
             for (a, &g) in self.sigma.iter().enumerate() {
                 if (lo..hi).contains(&(g as usize)) {

@@ -43,6 +43,11 @@ pub struct ProgramOptions {
     /// `-porocontact_reuse_across_dt` (default off): keep the factor over a
     /// change of dt too (a relaxation's growing steps).
     pub reuse_across_dt: bool,
+    /// `-porocontact_condensed_columns` (default on): the condensation
+    /// keeps the whole columns of A⁻¹ it solves for (within its memory
+    /// budget), so a condensed solve is one solve with the bulk factor;
+    /// off, it solves twice (the path before, for comparison).
+    pub condensed_columns: bool,
 }
 
 impl ProgramOptions {
@@ -59,6 +64,7 @@ impl ProgramOptions {
                 })?,
             },
             reuse_across_dt: switch("-porocontact_reuse_across_dt", false)?,
+            condensed_columns: switch("-porocontact_condensed_columns", true)?,
             time_order: time_order()?,
             pc_type: Options::get("-pc_type")?,
             ts_adapt_type: Options::has("-ts_adapt_type")?,

@@ -47,9 +47,11 @@ fn condensed_and_lagged_solves_give_the_baselines_run_on_one_and_two_ranks() {
     let condensed = run_scene("solvers_condensed", &scene, 1, &[]);
     let condensed2 = run_scene("solvers_condensed2", &scene, 2, &[]);
     let lagged = run_scene("solvers_lagged", &scene, 1, &["-porocontact_reuse_factor", "lagged"]);
+    // the condensation's two-solve path (without the whole columns of A⁻¹)
+    let two_solves = run_scene("solvers_two_solves", &scene, 1, &["-porocontact_condensed_columns", "0"]);
     // the 1e-6; every Newton solve ends within the same SNES
     // tolerances (nodal forces to 1e-9 G R), so the runs agree far closer
-    for (name, out) in [("condensed", &condensed), ("condensed, 2 ranks", &condensed2), ("lagged", &lagged)] {
+    for (name, out) in [("condensed", &condensed), ("condensed, 2 ranks", &condensed2), ("lagged", &lagged), ("two solves", &two_solves)] {
         let d = history_difference(&base, out);
         assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
     }
@@ -61,6 +63,12 @@ fn condensed_and_lagged_solves_give_the_baselines_run_on_one_and_two_ranks() {
     let newton = total(&condensed, "newton_iterations");
     assert!(c["counts"]["applications"].as_f64().unwrap() >= newton, "{c}");
     assert!(c["counts"]["largest_contact_set"].as_u64().unwrap() > 0, "{c}");
+    // with the whole columns kept every condensed solve is one bulk solve;
+    // without them each solves twice
+    assert_eq!(c["counts"]["second_solves"], 0, "{c}");
+    let t = &run_json(&two_solves)["contact_linear_solver"]["counts"];
+    let (second, applications) = (t["second_solves"].as_u64().unwrap(), t["applications"].as_u64().unwrap());
+    assert!(second > 0 && second <= applications, "{t}");
     assert_eq!(run_json(&base)["contact_linear_solver"]["method"], "a factorization at every Newton iteration");
     let l = &run_json(&lagged)["contact_linear_solver"];
     assert_eq!(l["method"], "lagged", "{l}");

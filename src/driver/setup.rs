@@ -116,7 +116,7 @@ impl<'a> RunContext<'a> {
                 let s = sim.borrow();
                 let (rows, cols) = s.disc.coo_pattern();
                 let policy = solver::direct_factor_reuse(&options);
-                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy)?));
+                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy, options.condensed_columns)?));
                 drop(s);
                 sim.borrow_mut().condensation = Some(c.clone());
                 Some(petsc::shell::install(&ts.snes()?.ksp()?.pc()?, "contact condensation", c)?)
