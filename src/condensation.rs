@@ -11,8 +11,9 @@
 //!
 //!   y = A⁻¹ r,  (I + E S) z = E Pᵀ y,  x = A⁻¹ (r - P z)
 //!
-//! solves J x = r exactly: two solves with A's factor and one dense solve
-//! of the size of the contact set, instead of a factorization of J. A node
+//! solves J x = r exactly: two solves with A's factor (one, with the
+//! columns below kept) and one dense solve of the size of the contact set,
+//! instead of a factorization of J. A node
 //! that is out of contact with λ = 0 has the identity row, and only its
 //! force column differs from A: its λ is r_λ, and that column is moved to
 //! the right-hand side before the solves, so it never enters P.
