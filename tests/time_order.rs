@@ -68,6 +68,19 @@ fn max_difference(a: &Path, b: &Path, tol: f64) {
     }
 }
 
+/// Run `scene` on `ranks` with a test hook set: (scene path, output
+/// folder, the process's output).
+fn run_with_hook(name: &str, scene: &str, ranks: usize, (var, value): (&str, &str)) -> (std::path::PathBuf, std::path::PathBuf, std::process::Output) {
+    let dir = workdir(name);
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, scene).unwrap();
+    let out = dir.join("out");
+    let mut c = command(ranks);
+    c.args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]).env(var, value);
+    let o = c.output().unwrap();
+    (path, out, o)
+}
+
 #[test]
 fn bdf2_with_friction_gives_the_same_run_on_two_ranks_and_after_a_resume() {
     let scene = small_slide_bdf2();
@@ -82,13 +95,7 @@ fn bdf2_with_friction_gives_the_same_run_on_two_ranks_and_after_a_resume() {
     assert!((fb - fe).abs() > 1e-4 * fe.abs(), "BDF2 {fb} against backward Euler {fe}");
     // stopped in step 15 (a sliding step with a BDF2 history) and resumed:
     // the checkpoint holds both past states, so the history is the same
-    let dir = workdir("order_bdf2_resume");
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, &scene).unwrap();
-    let out = dir.join("out");
-    let mut c = command(1);
-    c.args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()]).env("POROCONTACT_STOP_AFTER_STEP", "15");
-    let stopped = c.output().unwrap();
+    let (path, out, stopped) = run_with_hook("order_bdf2_resume", &scene, 1, ("POROCONTACT_STOP_AFTER_STEP", "15"));
     assert_eq!(stopped.status.code(), Some(128 + 15), "{}", String::from_utf8_lossy(&stopped.stderr));
     let resumed = porocontact(1, &["run", path.to_str().unwrap(), "--resume", out.to_str().unwrap()]);
     assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
@@ -103,13 +110,7 @@ fn a_cut_bdf2_step_gives_the_run_scheduled_with_that_step_in_halves() {
     // (stage boundaries are not kinks: BDF2 and its history carry on)
     // must give the same run, to Newton's tolerance: 1e-8 of F_n.
     let scene = small_slide_bdf2();
-    let dir = workdir("order_bdf2_cut");
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, &scene).unwrap();
-    let cut = dir.join("out");
-    let mut c = command(2);
-    c.args(["run", path.to_str().unwrap(), "--out", cut.to_str().unwrap()]).env("POROCONTACT_REJECT_STEP", "15");
-    let o = c.output().unwrap();
+    let (_, cut, o) = run_with_hook("order_bdf2_cut", &scene, 2, ("POROCONTACT_REJECT_STEP", "15"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("step 15 ") && err.contains("POROCONTACT_REJECT_STEP") && err.contains("retrying with dt = 3.571e-1"), "{err}");
@@ -119,7 +120,9 @@ fn a_cut_bdf2_step_gives_the_run_scheduled_with_that_step_in_halves() {
     let planned = run_scene("order_bdf2_halves", &halves, 1, &[]);
     assert_eq!(history(&cut).len(), 27, "6 + 20 steps and the extra half");
     max_difference(&planned, &cut, 1e-8);
-    // and the half steps are BDF2's: backward Euler's halves differ
+    // the scheduled halves run BDF2 (its history carries over the stage
+    // boundaries), so the equality above says the cut's retry did too; and
+    // the scheme is in use: backward Euler on the same schedule differs
     let be = run_scene("order_bdf2_halves_be", &halves.replace(BDF2, ""), 1, &[]);
     let (fb, fe) = (last(&planned)["F_s"], last(&be)["F_s"]);
     assert!((fb - fe).abs() > 1e-4 * fe.abs(), "BDF2 {fb} against backward Euler {fe}");
