@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source scripts/env.sh
 cargo build --release --quiet
-bin=$PWD/target/release/porocontact
+bin=${CARGO_TARGET_DIR:-$PWD/target}/release/porocontact
 work=${BENCH_OUT:-$(mktemp -d)}
 mkdir -p "$work"
 

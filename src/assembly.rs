@@ -709,6 +709,10 @@ pub struct Simulation {
     pub condensation: Option<Rc<RefCell<ContactCondensation>>>,
     /// The condensation holds the bulk of the element entries in `jac_buf`.
     condensed_bulk_current: bool,
+    /// Nothing reads the Jacobian matrix itself while the condensation
+    /// takes it in blocks (a `preonly` KSP on the condensation's shell PC,
+    /// the `basic` line search of `newtonls`): its assembly is then skipped.
+    pub matrix_unread_when_condensed: bool,
     /// The second past state of a BDF2 step (None: backward Euler).
     pub bdf2: Option<Bdf2>,
     /// Added to Newton's initial guess (the last solution) at the next step:
@@ -736,6 +740,7 @@ impl Simulation {
             inject_nan: false,
             condensation: None,
             condensed_bulk_current: false,
+            matrix_unread_when_condensed: false,
             bdf2: None,
             guess_increment: None,
             u_old: Vec::new(),
@@ -967,13 +972,18 @@ impl Simulation {
                 },
             );
         }
-        self.agreement.check(check_finite(&vals, "the Jacobian"), 0)?;
-        jac.set_values_coo(&vals)?;
-        if let Some(c) = self.condensation.as_ref().filter(|c| c.borrow().condensing) {
+        // the element entries kept from the last assembly were checked then
+        let fresh = if bulk_unchanged { self.disc.element_jacobian_len() } else { 0 };
+        self.agreement.check(check_finite(&vals[fresh..], "the Jacobian"), 0)?;
+        let in_blocks = self.condensation.as_ref().is_some_and(|c| c.borrow().takes_blocks());
+        if !(in_blocks && self.matrix_unread_when_condensed) {
+            jac.set_values_coo(&vals)?;
+        }
+        if let Some(c) = self.condensation.as_ref().filter(|_| in_blocks) {
             // a new dt, or the first condensed Jacobian after a stage that
             // solved directly: the bulk is new to the condensation
             let new_bulk = !bulk_unchanged || !self.condensed_bulk_current;
-            self.condense(&mut c.borrow_mut(), &vals, new_bulk)?;
+            self.condense(&mut c.borrow_mut(), &mut vals, new_bulk)?;
             self.condensed_bulk_current = true;
         } else {
             if let Some(c) = &self.condensation {
@@ -1002,14 +1012,19 @@ impl Simulation {
     /// Hand the condensation this Jacobian: the bulk (the element entries
     /// and A's part of each contact block) when it changed, and the
     /// contact blocks.
-    fn condense(&self, c: &mut ContactCondensation, vals: &[f64], new_bulk: bool) -> petsc::Result<()> {
+    fn condense(&self, c: &mut ContactCondensation, vals: &mut Vec<f64>, new_bulk: bool) -> petsc::Result<()> {
         let el = self.disc.element_jacobian_len();
         let n = self.disc.contact.len();
         let blocks: Vec<f64> = if vals.len() == el { bulk_block().repeat(n) } else { vals[el..].to_vec() };
         if new_bulk {
-            let mut bulk = vals[..el].to_vec();
-            bulk.extend(bulk_block().repeat(n));
-            c.set_bulk(&bulk)?;
+            // the bulk's values in place of the contact blocks, in the same
+            // buffer (no copy of the element entries)
+            vals.truncate(el);
+            vals.extend(bulk_block().repeat(n));
+            let set = c.set_bulk(vals);
+            vals.truncate(el);
+            vals.extend_from_slice(&blocks);
+            set?;
         }
         c.set_contact_blocks(&blocks)
     }

@@ -48,6 +48,12 @@ pub struct ProgramOptions {
     /// budget), so a condensed solve is one solve with the bulk factor;
     /// off, it solves twice (the path before, for comparison).
     pub condensed_columns: bool,
+    /// `-porocontact_schur` (default on): on one rank, stages whose dt
+    /// changes at every step solve the contact Jacobian through one bulk
+    /// factor per dt with MUMPS's Schur complement over the contact window
+    /// (`crate::condensation`); off, through a factor of the whole Jacobian
+    /// kept over the step's Newton iterations (the path before).
+    pub schur: bool,
 }
 
 impl ProgramOptions {
@@ -65,6 +71,7 @@ impl ProgramOptions {
             },
             reuse_across_dt: switch("-porocontact_reuse_across_dt", false)?,
             condensed_columns: switch("-porocontact_condensed_columns", true)?,
+            schur: switch("-porocontact_schur", true)?,
             time_order: time_order()?,
             pc_type: Options::get("-pc_type")?,
             ts_adapt_type: Options::has("-ts_adapt_type")?,

@@ -86,26 +86,62 @@ fn small_relaxation(mu: f64) -> String {
 }
 
 #[test]
-fn the_direct_path_of_a_geometric_hold_gives_the_baselines_run() {
-    // In a stage whose dt changes at every step the condensation factors
-    // the whole Jacobian once per step and keeps that factor (with GMRES)
-    // for the step's later Newton iterations; -porocontact_reuse_across_dt
-    // keeps it over the changes of dt too. Both must give the baseline's
-    // history (the 1e-6; measured 1e-10), on one rank and two.
+fn the_paths_of_a_geometric_hold_give_the_baselines_run() {
+    // In a stage whose dt changes at every step, on one rank, the bulk is
+    // factored once per step with MUMPS's Schur complement over the nodes
+    // in contact, whose Schur block the contact blocks then change
+    // (`condensation::schur`). With -porocontact_schur 0, and on two ranks
+    // (PETSc 3.18's Schur complement is serial), the whole Jacobian is
+    // factored once per step and that factor kept (with GMRES) for the
+    // step's later Newton iterations; -porocontact_reuse_across_dt keeps it
+    // over the changes of dt too. All must give the baseline's history
+    // (the 1e-6; measured 1e-10).
     let scene = small_relaxation(0.5);
     let base = run_scene("solvers_hold_base", &scene, 1, &["-porocontact_reuse_factor", "0"]);
-    let direct = run_scene("solvers_hold", &scene, 1, &[]);
+    let schur = run_scene("solvers_hold", &scene, 1, &[]);
+    let direct = run_scene("solvers_hold_direct", &scene, 1, &["-porocontact_schur", "0"]);
     let direct2 = run_scene("solvers_hold2", &scene, 2, &[]);
-    let across = run_scene("solvers_hold_across", &scene, 1, &["-porocontact_reuse_across_dt"]);
-    for (name, out) in [("condensed", &direct), ("condensed, 2 ranks", &direct2), ("across dt", &across)] {
+    let across = run_scene("solvers_hold_across", &scene, 1, &["-porocontact_schur", "0", "-porocontact_reuse_across_dt"]);
+    for (name, out) in [("Schur", &schur), ("direct", &direct), ("direct, 2 ranks", &direct2), ("across dt", &across)] {
         let d = history_difference(&base, out);
         assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
     }
     let counts = |out: &Path| run_json(out)["contact_linear_solver"]["counts"].clone();
-    let (c, a) = (counts(&direct), counts(&across));
-    let (solves, factorizations) = (c["direct_solves"].as_u64().unwrap(), c["direct_factorizations"].as_u64().unwrap());
-    assert!(solves > 0 && factorizations < solves, "a factor per step, kept within it: {c}");
-    assert!(a["direct_factorizations"].as_u64().unwrap() < factorizations, "kept over dt changes: {a} against {c}");
+    let u = |c: &serde_json::Value, k: &str| c[k].as_u64().unwrap_or_else(|| panic!("{k} in {c}"));
+    // the Schur path: one solve per Newton iteration of the hold, one
+    // factorization per hold step that iterates, and no direct solve
+    let s = counts(&schur);
+    // the steps after the shear stage (until = 3.6333333)
+    let hold: Vec<_> = history(&schur).into_iter().filter(|r| r["time"] > 3.6333335).collect();
+    let hold_newton: f64 = hold.iter().map(|r| r["newton_iterations"]).sum();
+    let iterating_steps = hold.iter().filter(|r| r["newton_iterations"] > 0.0).count() as u64;
+    assert_eq!(u(&s, "schur_solves") as f64, hold_newton, "{s}");
+    assert_eq!(u(&s, "schur_factorizations"), iterating_steps, "{s}");
+    assert_eq!((u(&s, "direct_solves"), u(&s, "schur_sets")), (0, 1), "{s}");
+    for (name, c) in [("direct", counts(&direct)), ("direct, 2 ranks", counts(&direct2))] {
+        let (solves, factorizations) = (u(&c, "direct_solves"), u(&c, "direct_factorizations"));
+        assert!(solves > 0 && factorizations < solves && u(&c, "schur_solves") == 0, "{name}: a factor per step, kept within it: {c}");
+    }
+    let (a, c) = (counts(&across), counts(&direct));
+    assert!(u(&a, "direct_factorizations") < u(&c, "direct_factorizations"), "kept over dt changes: {a} against {c}");
+}
+
+#[test]
+fn the_schur_path_is_exact_and_grows_its_set_when_the_contact_does() {
+    // The indentation as a geometric stage: the contact grows from nothing
+    // while dt changes at every step, so nodes come into contact outside
+    // each Schur set (the nodes in contact and 4 either side) and new sets
+    // are made. GMRES around the solve converges in one iteration per
+    // Newton iteration only if the solve is the Jacobian's exact inverse.
+    let scene = edit(&small_relaxation(0.5), "until = 0.3\nsteps = 6", "until = 0.3\nsteps = 12\nspacing = \"geometric\"\nfirst_step = 1.0e-3");
+    let base = run_scene("solvers_schur_grow_base", &scene, 1, &["-porocontact_reuse_factor", "0"]);
+    let out = run_scene("solvers_schur_grow", &scene, 1, &["-ksp_type", "gmres", "-ksp_rtol", "1e-10"]);
+    let d = history_difference(&base, &out);
+    assert!(d < 1e-8, "F_s, F_n differ from the baseline by {d:e} of F_n");
+    let c = run_json(&out)["contact_linear_solver"]["counts"].clone();
+    assert!(c["schur_sets"].as_u64().unwrap() > 1, "{c}");
+    let (newton, linear) = (total(&out, "newton_iterations"), total(&out, "linear_iterations"));
+    assert_eq!(linear, newton, "GMRES iterations {linear} for {newton} Newton iterations");
 }
 
 #[test]

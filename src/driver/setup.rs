@@ -116,8 +116,13 @@ impl<'a> RunContext<'a> {
                 let s = sim.borrow();
                 let (rows, cols) = s.disc.coo_pattern();
                 let policy = solver::direct_factor_reuse(&options);
-                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy, options.condensed_columns)?));
+                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy, options.condensed_columns, options.schur)?));
                 drop(s);
+                let snes = ts.snes()?;
+                // a Krylov method, another line search or nonlinear solver,
+                // or a Jacobian test reads the matrix: it is then assembled
+                let unread = snes.type_name()? == "newtonls" && snes.line_search_type()? == "basic" && snes.ksp()?.type_name()? == "preonly" && !petsc::Options::has("-snes_test_jacobian")?;
+                sim.borrow_mut().matrix_unread_when_condensed = unread;
                 sim.borrow_mut().condensation = Some(c.clone());
                 Some(petsc::shell::install(&ts.snes()?.ksp()?.pc()?, "contact condensation", c)?)
             } else {

@@ -544,6 +544,15 @@ impl Snes<'_> {
         call!(SNESGetType(self.raw, &mut name))?;
         Ok(c_name(name))
     }
+
+    /// The type of the line search of `newtonls` ("basic", "bt", ...).
+    pub fn line_search_type(&self) -> Result<String> {
+        let mut ls: ffi::SNESLineSearch = std::ptr::null_mut();
+        call!(SNESGetLineSearch(self.raw, &mut ls))?;
+        let mut name: ffi::SNESLineSearchType = std::ptr::null();
+        call!(SNESLineSearchGetType(ls, &mut name))?;
+        Ok(c_name(name))
+    }
 }
 
 /// The SNES's linear solver.

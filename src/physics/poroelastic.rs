@@ -240,6 +240,10 @@ pub struct ScaledPieces {
     n: usize,
     /// [K_xx, K_yy, K_xy, B_x, B_y, H_xx, H_yy, C_x, C_y]
     pieces: Vec<Vec<f64>>,
+    /// The entries (row-major k) of the uu, up + pu and pp blocks: each
+    /// piece is zero outside its block, so `matrices` combines only the
+    /// pieces of each block (a third of the work of all nine everywhere).
+    blocks: [Vec<usize>; 3],
 }
 
 impl ScaledPieces {
@@ -266,9 +270,11 @@ impl ScaledPieces {
         let (h11, m11) = eval(1.0, 1.0, 1.0);
         let (h21, m21) = eval(2.0, 1.0, 1.0);
         let mut p = vec![vec![0.0; n * n]; 9];
+        let mut blocks: [Vec<usize>; 3] = Default::default();
         for i in 0..n {
             for j in 0..n {
                 let k = i * n + j;
+                blocks[block(i, j) as usize].push(k);
                 match block(i, j) {
                     0 => {
                         // a Kxx + b Kyy + Kxy at (1,1), (2,1): a=1/2,b=2, (1,2): a=2,b=1/2
@@ -301,7 +307,7 @@ impl ScaledPieces {
                 }
             }
         }
-        ScaledPieces { n, pieces: p }
+        ScaledPieces { n, pieces: p, blocks }
     }
 
     /// Scale the pressure unknowns: with p = s p̃ and the pressure rows
@@ -324,9 +330,18 @@ impl ScaledPieces {
         let (hx, hy) = (h[0], h[1]);
         let (ra, rb) = (hy / hx, hx / hy);
         let p = &self.pieces;
-        for k in 0..self.n * self.n {
-            a[k] = ra * p[0][k] + rb * p[1][k] + p[2][k] + hy * p[3][k] + hx * p[4][k] + dt * (ra * p[5][k] + rb * p[6][k]);
+        let [uu, up, pp] = &self.blocks;
+        for &k in uu {
+            a[k] = ra * p[0][k] + rb * p[1][k] + p[2][k];
+            m[k] = 0.0;
+        }
+        for &k in up {
+            a[k] = hy * p[3][k] + hx * p[4][k];
             m[k] = dt * (hy * p[7][k] + hx * p[8][k]);
+        }
+        for &k in pp {
+            a[k] = dt * (ra * p[5][k] + rb * p[6][k]);
+            m[k] = 0.0;
         }
     }
 }

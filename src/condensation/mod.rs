@@ -31,6 +31,14 @@
 //!
 //! Every rank builds the same small system from the gathered blocks and the
 //! gathered columns; the vectors stay distributed.
+//!
+//! Stages whose dt changes at every step would use the columns for one step
+//! only. There, on one rank, `schur` factors the bulk once per step with
+//! MUMPS's Schur complement over the contact nodes' unknowns; elsewhere
+//! (two ranks, or `-porocontact_schur 0`) the whole Jacobian is factored,
+//! once per step, its factor kept for the step's later iterations.
+
+mod schur;
 
 use std::collections::HashMap;
 
@@ -38,6 +46,7 @@ use nalgebra::DMatrix;
 
 use crate::dofs::{DofMap, NONE};
 use crate::petsc::{self, CallbackError, DenseMat, DirectSolver, FactorReuse, LaggedSolver, Mat, Scatter, ShellPreconditioner, Vector};
+use schur::SchurPath;
 
 /// Entries of one contact node's Jacobian block (row-major, [u_x, u_y, λ_n, λ_t]).
 pub const BLOCK: usize = 16;
@@ -54,6 +63,18 @@ pub fn bulk_block() -> [f64; BLOCK] {
     t[2 * 4 + 2] = 1.0;
     t[3 * 4 + 3] = 1.0;
     t
+}
+
+/// A node whose block is A's but for its force columns (out of contact,
+/// λ = 0: its multiplier rows are the identity, no curvature): its λ is
+/// r_λ, and the force columns can move to the right-hand side.
+fn is_decoupled(d: &[i32; 4], b: &[f64; BLOCK]) -> bool {
+    let t = bulk_block();
+    let present = |i: usize| d[i] != NONE;
+    let e = |i: usize, j: usize| b[i * 4 + j] - t[i * 4 + j];
+    let multiplier_rows_as_a = (2..4).filter(|&i| present(i)).all(|i| (0..4).filter(|&j| present(j)).all(|j| e(i, j) == 0.0));
+    let no_curvature = (0..2).all(|i| (0..2).all(|j| !present(i) || !present(j) || e(i, j) == 0.0));
+    multiplier_rows_as_a && no_curvature
 }
 
 /// Counts for run.json and the benchmarks.
@@ -74,6 +95,12 @@ pub struct CondensationStats {
     pub direct_factorizations: usize,
     /// The largest contact set condensed (unknowns).
     pub largest_contact_set: usize,
+    /// In those stages on one rank (`schur`): factorizations of the bulk
+    /// with the Schur complement over the contact window, and solves.
+    pub schur_factorizations: usize,
+    pub schur_solves: usize,
+    /// Schur sets made (one, unless a node came into contact outside it).
+    pub schur_sets: usize,
 }
 
 pub struct ContactCondensation {
@@ -111,6 +138,10 @@ pub struct ContactCondensation {
     /// the last direct solve's GMRES iterations.
     direct_keep: bool,
     direct_iterations: i32,
+    /// Instead of `direct`, on one rank: the bulk factored once per dt with
+    /// MUMPS's Schur complement over the contact window
+    /// (`-porocontact_schur 0`: `direct`).
+    schur: Option<SchurPath>,
     /// This stage keeps its dt (set by the driver): condense; else solve
     /// with `direct`.
     pub condensing: bool,
@@ -132,7 +163,7 @@ impl ContactCondensation {
     /// the same) and the dof map; `template` has the system's layout.
     /// `direct_policy` decides when the direct path (stages whose dt
     /// changes every step) rebuilds the whole Jacobian's factor.
-    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat, direct_policy: FactorReuse, keep_whole: bool) -> petsc::Result<ContactCondensation> {
+    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat, direct_policy: FactorReuse, keep_whole: bool, schur: bool) -> petsc::Result<ContactCondensation> {
         let comm = petsc::comm_world();
         let owner = |g: i32| dofs.rank_start.partition_point(|&s| s <= g as usize) - 1;
         let mut nodes = Vec::new();
@@ -157,8 +188,12 @@ impl ContactCondensation {
         let blocks_owned = Vector::new_mpi(comm, owned_nodes.len() * BLOCK)?;
         let all: Vec<i32> = (0..(nodes.len() * BLOCK) as i32).collect();
         let blocks_scatter = Scatter::new(&blocks_owned, &all)?;
-        let bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
+        let mut bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
+        // MUMPS's options for the Schur path's factor (`-bulk_mat_mumps_*`,
+        // as the bulk solver's)
+        bulk.set_options_prefix("bulk_")?;
         let solver = DirectSolver::new(comm, &bulk, "bulk_")?;
+        let schur = if schur && dofs.size == 1 { Some(SchurPath::new(&nodes, template)?) } else { None };
         let direct = LaggedSolver::new(comm, jacobian, "jacobian_")?;
         Ok(ContactCondensation {
             lo: dofs.rank_start[dofs.rank],
@@ -176,6 +211,7 @@ impl ContactCondensation {
             direct_policy,
             direct_keep: false,
             direct_iterations: 0,
+            schur,
             condensing: true,
             blocks: Vec::new(),
             sigma: Vec::new(),
@@ -198,13 +234,24 @@ impl ContactCondensation {
         self.direct_keep = self.direct_policy.keep_factor(shift, self.direct_iterations, 0);
     }
 
+    /// The Jacobian reaches this solver through `set_bulk` and
+    /// `set_contact_blocks` (condensed, or the Schur path), not whole.
+    pub fn takes_blocks(&self) -> bool {
+        self.condensing || self.schur.is_some()
+    }
+
     /// A new bulk (a new dt): `values` in the COO order, with the contact
     /// blocks already replaced by `bulk_block`. Forgets the columns.
     pub fn set_bulk(&mut self, values: &[f64]) -> petsc::Result<()> {
         self.bulk.set_values_coo(values)?;
         self.columns.clear();
         self.whole.clear();
-        self.stats.bulk_factorizations += 1;
+        if let Some(s) = &mut self.schur {
+            s.bulk_changed();
+        }
+        if self.condensing {
+            self.stats.bulk_factorizations += 1;
+        }
         Ok(())
     }
 
@@ -220,6 +267,12 @@ impl ContactCondensation {
         let all = self.blocks_scatter.gather(&self.blocks_owned)?;
         self.blocks = all.chunks(BLOCK).map(|c| c.try_into().unwrap()).collect();
         drop(all);
+        if let Some(s) = self.schur.as_mut().filter(|_| !self.condensing) {
+            s.set_blocks(&self.bulk, &self.blocks)?;
+            self.stats.schur_factorizations = s.factorizations;
+            self.stats.schur_sets = s.sets;
+            return Ok(());
+        }
         self.classify();
         let missing: Vec<i32> = self.sigma.iter().copied().filter(|g| self.column_row.contains_key(g) && !self.columns.contains_key(g)).collect();
         self.solve_columns(&missing)?;
@@ -236,10 +289,7 @@ impl ContactCondensation {
         self.decoupled_owned.clear();
         for (k, (d, b)) in self.nodes.iter().zip(&self.blocks).enumerate() {
             let present = |i: usize| d[i] != NONE;
-            let e = |i: usize, j: usize| b[i * 4 + j] - t[i * 4 + j];
-            let multiplier_rows_as_a = (2..4).filter(|&i| present(i)).all(|i| (0..4).filter(|&j| present(j)).all(|j| e(i, j) == 0.0));
-            let no_curvature = (0..2).all(|i| (0..2).all(|j| !present(i) || !present(j) || e(i, j) == 0.0));
-            if multiplier_rows_as_a && no_curvature {
+            if is_decoupled(d, b) {
                 if self.owned_nodes.contains(&k) {
                     self.decoupled_owned.push(k);
                 }
@@ -349,6 +399,11 @@ impl ContactCondensation {
 
 impl ShellPreconditioner for ContactCondensation {
     fn apply(&mut self, r: &Vector, x: &mut Vector) -> Result<(), CallbackError> {
+        if let Some(s) = self.schur.as_mut().filter(|_| !self.condensing) {
+            s.solve(r, x)?;
+            self.stats.schur_solves = s.solves;
+            return Ok(());
+        }
         if !self.condensing {
             self.stats.direct_solves += 1;
             self.direct_iterations = self.direct.solve(r, x, self.direct_keep)?;
