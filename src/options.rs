@@ -71,7 +71,7 @@ impl ProgramOptions {
             },
             reuse_across_dt: switch("-porocontact_reuse_across_dt", false)?,
             condensed_columns: switch("-porocontact_condensed_columns", true)?,
-            schur: switch("-porocontact_schur", true)?,
+            schur: schur_switch()?,
             time_order: time_order()?,
             pc_type: Options::get("-pc_type")?,
             ts_adapt_type: Options::has("-ts_adapt_type")?,
@@ -122,6 +122,20 @@ fn time_order() -> petsc::Result<u8> {
             "-ts_bdf_order {other}: porocontact's BDF has orders 1 (backward Euler) and 2"
         ))),
     }
+}
+
+/// `-porocontact_schur`, and the bulk factor's MUMPS options the Schur
+/// path sets itself: ICNTL(19) = 0 would drop its Schur block, ICNTL(26)
+/// would stop PETSc's condensation and expansion around it.
+fn schur_switch() -> petsc::Result<bool> {
+    for name in ["-bulk_mat_mumps_icntl_19", "-bulk_mat_mumps_icntl_26"] {
+        if Options::has(name)? {
+            return Err(petsc::PetscError::bad_option(format!(
+                "{name}: the bulk factor's Schur complement is porocontact's to set (leave it out; -porocontact_schur 0 turns the Schur path off)"
+            )));
+        }
+    }
+    switch("-porocontact_schur", true)
 }
 
 /// An on/off option: absent gives `default`; `0`, `false`, `no` turn it off

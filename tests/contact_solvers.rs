@@ -106,6 +106,15 @@ fn the_paths_of_a_geometric_hold_give_the_baselines_run() {
         let d = history_difference(&base, out);
         assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
     }
+    // Newton converges to the same state with any solve that converges;
+    // only an exact one takes the baseline's iterations (an inexact Newton
+    // step converges linearly, adding iterations at most steps). Round-off
+    // may add one where a step's residual lands at the tolerance (measured:
+    // one step of 30, 3 iterations for 2): at most 2 in all
+    let newton = |out: &Path| history(out).iter().map(|r| r["newton_iterations"]).collect::<Vec<_>>();
+    let (ns, nb) = (newton(&schur), newton(&base));
+    let off: f64 = ns.iter().zip(&nb).map(|(a, b)| (a - b).abs()).sum();
+    assert!(off <= 2.0, "the Schur path's Newton iterations {ns:?} against the baseline's {nb:?}");
     let counts = |out: &Path| run_json(out)["contact_linear_solver"]["counts"].clone();
     let u = |c: &serde_json::Value, k: &str| c[k].as_u64().unwrap_or_else(|| panic!("{k} in {c}"));
     // the Schur path: one solve per Newton iteration of the hold, one
@@ -168,6 +177,14 @@ fn a_bad_reuse_option_is_refused_before_any_output() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("-porocontact_reuse_factor sometimes") && err.contains("condensed") && err.contains("lagged"), "{err}");
     assert!(!out.exists(), "nothing written");
+    // the MUMPS options of the Schur path's factor that would undo it
+    for option in ["-bulk_mat_mumps_icntl_19", "-bulk_mat_mumps_icntl_26"] {
+        let o = porocontact(1, &["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), option, "0"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(option) && err.contains("-porocontact_schur 0"), "{err}");
+        assert!(!out.exists(), "nothing written");
+    }
 }
 
 #[test]

@@ -188,10 +188,7 @@ impl ContactCondensation {
         let blocks_owned = Vector::new_mpi(comm, owned_nodes.len() * BLOCK)?;
         let all: Vec<i32> = (0..(nodes.len() * BLOCK) as i32).collect();
         let blocks_scatter = Scatter::new(&blocks_owned, &all)?;
-        let mut bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
-        // MUMPS's options for the Schur path's factor (`-bulk_mat_mumps_*`,
-        // as the bulk solver's)
-        bulk.set_options_prefix("bulk_")?;
+        let bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
         let solver = DirectSolver::new(comm, &bulk, "bulk_")?;
         let schur = if schur && dofs.size == 1 { Some(SchurPath::new(&nodes, template)?) } else { None };
         let direct = LaggedSolver::new(comm, jacobian, "jacobian_")?;

@@ -32,8 +32,10 @@ pub struct SchurPath {
     /// The contact window's nodes' unknowns ([u_x, u_y, λ_n, λ_t], NONE
     /// where absent), in the condensation's order.
     nodes: Vec<[i32; 4]>,
-    /// Which nodes are in the Schur set, the factor built for it, and each
+    /// The nodes in contact when the set was made, which nodes are in it
+    /// (those and `MARGIN` either side), the factor built for it, and each
     /// node's unknowns' positions in its Schur block.
+    core: Vec<bool>,
     members: Vec<bool>,
     factor: Option<SchurFactor>,
     slots: Vec<[Option<usize>; 4]>,
@@ -55,6 +57,7 @@ impl SchurPath {
     pub fn new(nodes: &[[i32; 4]], template: &Vector) -> petsc::Result<SchurPath> {
         Ok(SchurPath {
             nodes: nodes.to_vec(),
+            core: vec![false; nodes.len()],
             members: vec![false; nodes.len()],
             factor: None,
             slots: Vec::new(),
@@ -82,7 +85,11 @@ impl SchurPath {
             self.new_set(bulk, &coupled)?;
         }
         if !self.bulk_current {
-            self.factor.as_mut().expect("made above").factor(bulk)?;
+            if let Err(e) = self.factor.as_mut().expect("made above").factor(bulk) {
+                // MUMPS keeps a failed factor's error: start afresh
+                self.factor = None;
+                return Err(e);
+            }
             self.factorizations += 1;
             self.bulk_current = true;
         }
@@ -114,20 +121,23 @@ impl SchurPath {
         factor.set_schur_block(&self.block)
     }
 
-    /// The nodes in contact (`coupled`), those of the old set, and `MARGIN`
-    /// nodes either side: its symbolic factorization.
+    /// The nodes in contact (`coupled`) and those the old set was made
+    /// for, with `MARGIN` nodes either side: its symbolic factorization.
+    /// With no node in contact the set is empty (a plain LU factor).
     fn new_set(&mut self, bulk: &Mat, coupled: &[bool]) -> petsc::Result<()> {
         let n = self.nodes.len();
-        let core: Vec<usize> = (0..n).filter(|&k| coupled[k] || self.members[k]).collect();
-        let mut members = vec![core.is_empty(); n];
-        for &k in &core {
+        let core: Vec<bool> = (0..n).map(|k| coupled[k] || self.core[k]).collect();
+        let mut members = vec![false; n];
+        for k in (0..n).filter(|&k| core[k]) {
             members[k.saturating_sub(MARGIN)..(k + MARGIN + 1).min(n)].fill(true);
         }
         let mut unknowns: Vec<i32> = (0..n).filter(|&k| members[k]).flat_map(|k| self.nodes[k]).filter(|&g| g != NONE).collect();
         unknowns.sort_unstable();
         let position = |g: i32| (g != NONE).then(|| unknowns.binary_search(&g).expect("listed"));
         self.slots = (0..n).map(|k| if members[k] { self.nodes[k].map(position) } else { [None; 4] }).collect();
-        self.factor = Some(SchurFactor::new(bulk, &unknowns)?);
+        self.factor = None;
+        self.factor = Some(SchurFactor::new(bulk, &unknowns, "bulk_")?);
+        self.core = core;
         self.members = members;
         self.bulk_current = false;
         self.sets += 1;
@@ -136,20 +146,27 @@ impl SchurPath {
 
     /// x = J⁻¹ r with the blocks last set.
     pub fn solve(&mut self, r: &Vector, x: &mut Vector) -> petsc::Result<()> {
-        let factor = self.factor.as_mut().expect("set_blocks came first");
+        let factor = self.factor.as_mut().ok_or_else(|| petsc::PetscError::bad_state("the Schur path's factor failed".into()))?;
         self.solves += 1;
-        if self.moved.is_empty() {
-            return factor.solve(r, x);
-        }
-        self.work.copy_from(r)?;
-        {
-            // one rank: local positions are the global unknowns
-            let rr = r.read()?;
-            let mut w = self.work.write()?;
-            for &(i, j, v) in &self.moved {
-                w[i] -= v * rr[j];
+        let solved = if self.moved.is_empty() {
+            factor.solve(r, x)
+        } else {
+            self.work.copy_from(r)?;
+            {
+                // one rank: local positions are the global unknowns
+                let rr = r.read()?;
+                let mut w = self.work.write()?;
+                for &(i, j, v) in &self.moved {
+                    w[i] -= v * rr[j];
+                }
             }
+            factor.solve(&self.work, x)
+        };
+        if solved.is_err() {
+            // a failed solve (a singular Schur block) leaves the factor's
+            // state unknown: the next Jacobian builds it afresh
+            self.factor = None;
         }
-        factor.solve(&self.work, x)
+        solved
     }
 }

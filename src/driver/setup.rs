@@ -120,8 +120,15 @@ impl<'a> RunContext<'a> {
                 drop(s);
                 let snes = ts.snes()?;
                 // a Krylov method, another line search or nonlinear solver,
-                // or a Jacobian test reads the matrix: it is then assembled
-                let unread = snes.type_name()? == "newtonls" && snes.line_search_type()? == "basic" && snes.ksp()?.type_name()? == "preonly" && !petsc::Options::has("-snes_test_jacobian")?;
+                // a Jacobian test, or a residual monitor (KSPSolve_PREONLY
+                // computes the linear residual with the matrix for them)
+                // reads the matrix: it is then assembled
+                let readers = ["-snes_test_jacobian", "-snes_compare_explicit", "-ksp_monitor", "-ksp_monitor_true_residual", "-ksp_view_final_residual", "-info"];
+                let mut read = false;
+                for name in readers {
+                    read |= petsc::Options::has(name)?;
+                }
+                let unread = !read && snes.type_name()? == "newtonls" && snes.line_search_type()? == "basic" && snes.ksp()?.type_name()? == "preonly";
                 sim.borrow_mut().matrix_unread_when_condensed = unread;
                 sim.borrow_mut().condensation = Some(c.clone());
                 Some(petsc::shell::install(&ts.snes()?.ksp()?.pc()?, "contact condensation", c)?)

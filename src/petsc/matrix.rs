@@ -57,13 +57,6 @@ impl Mat {
         call!(MatSetValuesCOO(self.raw, values.as_ptr(), ffi::INSERT_VALUES))
     }
 
-    /// The prefix of the options PETSc reads for this matrix (and MUMPS for
-    /// a factor of it made by `MatGetFactor`).
-    pub fn set_options_prefix(&mut self, prefix: &str) -> Result<()> {
-        let c = CString::new(prefix).unwrap_or_default();
-        call!(MatSetOptionsPrefix(self.raw, c.as_ptr()))
-    }
-
     pub fn set_name(&mut self, name: &str) -> Result<()> {
         let c = CString::new(name).unwrap_or_default();
         call!(PetscObjectSetName(self.raw as ffi::PetscObject, c.as_ptr()))

@@ -34,9 +34,9 @@ pub struct SchurFactor {
 
 impl SchurFactor {
     /// A factor of `a` (on one rank; its values may come later) with the
-    /// unknowns `schur` (sorted, distinct) ordered last. MUMPS reads its
-    /// options with `a`'s options prefix.
-    pub fn new(a: &Mat, schur: &[i32]) -> Result<SchurFactor> {
+    /// unknowns `schur` (sorted, distinct) ordered last; without any, a
+    /// plain LU factor. MUMPS reads its options with `prefix`.
+    pub fn new(a: &Mat, schur: &[i32], prefix: &str) -> Result<SchurFactor> {
         let mut size = 0;
         // SAFETY: a query of PETSc's (valid, initialized) world communicator.
         unsafe {
@@ -50,8 +50,15 @@ impl SchurFactor {
         let mumps = CString::new("mumps").unwrap();
         call!(MatGetFactor(a.raw, mumps.as_ptr(), ffi::MAT_FACTOR_LU, &mut factor))?;
         let f = SchurFactor { factor, size: schur.len(), bulk_schur: Vec::new(), factorizations: 0, solves: 0 };
-        let is = IndexSet::new_self(schur)?;
-        call!(MatFactorSetSchurIS(f.factor, is.raw))?;
+        // MatGetFactor names the factor's options by `a`'s factor prefix,
+        // which only a KSP sets: name them here (read at the symbolic
+        // factorization)
+        let p = CString::new(prefix).unwrap_or_default();
+        call!(MatSetOptionsPrefix(f.factor, p.as_ptr()))?;
+        if !schur.is_empty() {
+            let is = IndexSet::new_self(schur)?;
+            call!(MatFactorSetSchurIS(f.factor, is.raw))?;
+        }
         Ok(f)
     }
 
@@ -60,9 +67,9 @@ impl SchurFactor {
     /// `set_schur_block`.
     pub fn factor(&mut self, a: &Mat) -> Result<()> {
         if self.factorizations == 0 {
+            // (PETSc asks MUMPS for the Schur block by columns, ICNTL(19) =
+            // 3, and hands it out as S itself, column-major)
             call!(MatLUFactorSymbolic(self.factor, a.raw, std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null()))?;
-            // the Schur block by columns, whatever the command line says
-            call!(MatMumpsSetIcntl(self.factor, 19, 3))?;
         }
         call!(MatLUFactorNumeric(self.factor, a.raw, std::ptr::null()))?;
         let mut error: ffi::MatFactorError = 0;
@@ -71,6 +78,9 @@ impl SchurFactor {
             return Err(super::PetscError::bad_state(format!("the bulk matrix's factorization failed (MatFactorError {error})")));
         }
         self.factorizations += 1;
+        if self.size == 0 {
+            return Ok(());
+        }
         let mut s = std::mem::take(&mut self.bulk_schur);
         self.with_schur(|values| {
             s.clear();
@@ -93,11 +103,20 @@ impl SchurFactor {
     /// `size`); it is factored (dense LU) at the next solve.
     pub fn set_schur_block(&mut self, values: &[f64]) -> Result<()> {
         assert_eq!(values.len(), self.size * self.size);
+        if self.size == 0 {
+            return Ok(());
+        }
         self.with_schur(|s| s.copy_from_slice(values))
     }
 
     /// x = M⁻¹ b, M the factored matrix with the Schur block last set.
     pub fn solve(&mut self, b: &Vector, x: &mut Vector) -> Result<()> {
+        if self.size > 0 {
+            // PETSc runs MUMPS's condensation and expansion phases itself
+            // only while ICNTL(26) is -1, which a failed dense solve of the
+            // Schur block leaves at 1
+            call!(MatMumpsSetIcntl(self.factor, 26, -1))?;
+        }
         call!(MatSolve(self.factor, b.raw, x.raw))?;
         self.solves += 1;
         Ok(())
