@@ -11,7 +11,7 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use crate::collective::Agreement;
-use crate::condensation::{bulk_block, ContactCondensation};
+use crate::condensation::{bulk_block, ContactCondensation, SchurLayout};
 use crate::dofs::{DofMap, NONE};
 use crate::fe::ReferenceElement;
 use crate::mesh::Mesh;
@@ -302,6 +302,45 @@ impl Discretization {
             }
         }
         (rows, cols)
+    }
+
+    /// The contact-free bulk's values at the contact entries of
+    /// `coo_pattern` (after the element entries), in its order: the
+    /// identity on each node's multiplier rows (`bulk_block`), on the depth
+    /// row under force control, and a free node's drainage rows (p = 0), so
+    /// that out of contact only the force columns differ from the Jacobian.
+    pub fn bulk_contact_values(&self) -> Vec<f64> {
+        let mut v = Vec::new();
+        for (k, cn) in self.contact.iter().enumerate() {
+            v.extend(bulk_block());
+            if self.depth_unknown.is_some() {
+                // the depth's diagonal once (the first node's entry)
+                v.extend([0.0; 8]);
+                v.push(if k == 0 { 1.0 } else { 0.0 });
+            }
+            if cn.drain.is_some() {
+                v.extend(drainage_entries(false, 0.0, 0.0).1);
+            }
+        }
+        v
+    }
+
+    /// The contact entries as the Schur path sees them (one rank).
+    pub fn schur_layout(&self) -> SchurLayout {
+        let (rows, cols) = self.coo_pattern();
+        let el = self.element_jacobian_len();
+        let nodes: Vec<Vec<i32>> = self.contact.iter().map(|cn| cn.dofs.iter().copied().chain(cn.drain.iter().flat_map(|(pq, _)| *pq)).collect()).collect();
+        let globals: Vec<i32> = self.depth_unknown.iter().map(|(d, _)| *d).collect();
+        let multipliers = self.contact.iter().flat_map(|cn| [cn.dofs[2], cn.dofs[3]].into_iter().chain(cn.drain.map(|([_, q], _)| q)));
+        let constraints = multipliers.chain(globals.iter().copied()).filter(|&g| g >= 0).collect();
+        SchurLayout {
+            rows: rows[el..].to_vec(),
+            cols: cols[el..].to_vec(),
+            bulk: self.bulk_contact_values(),
+            nodes,
+            globals,
+            constraints,
+        }
     }
 
     /// ∫ N_i dΓ along the top surface for each node column i.
@@ -1014,19 +1053,23 @@ impl Simulation {
     /// contact blocks.
     fn condense(&self, c: &mut ContactCondensation, vals: &mut Vec<f64>, new_bulk: bool) -> petsc::Result<()> {
         let el = self.disc.element_jacobian_len();
-        let n = self.disc.contact.len();
-        let blocks: Vec<f64> = if vals.len() == el { bulk_block().repeat(n) } else { vals[el..].to_vec() };
+        let bulk_contact = self.disc.bulk_contact_values();
+        let contact: Vec<f64> = if vals.len() == el { bulk_contact.clone() } else { vals[el..].to_vec() };
         if new_bulk {
-            // the bulk's values in place of the contact blocks, in the same
-            // buffer (no copy of the element entries)
+            // the bulk's values in place of the contact entries, in the
+            // same buffer (no copy of the element entries)
             vals.truncate(el);
-            vals.extend(bulk_block().repeat(n));
+            vals.extend_from_slice(&bulk_contact);
             let set = c.set_bulk(vals);
             vals.truncate(el);
-            vals.extend_from_slice(&blocks);
+            vals.extend_from_slice(&contact);
             set?;
         }
-        c.set_contact_blocks(&blocks)
+        if c.schur_active() {
+            c.set_contact_entries(&contact)
+        } else {
+            c.set_contact_blocks(&contact)
+        }
     }
 
     /// The comoving frame's (time, reference time): loads at the end of

@@ -210,12 +210,15 @@ pub fn direct_factor_reuse(options: &ProgramOptions) -> FactorReuse {
 /// contact scene stepped by TS, the option's default, and no preconditioner
 /// chosen by the user (who then gets exactly what they asked for).
 ///
-/// Not (yet) with force control or a sealed contact: their extra rows (the
-/// depth, coupled to every contact node; the drainage multipliers) are not
-/// node-local 4 x 4 blocks, so those runs factor the whole Jacobian.
-pub fn condenses_contact(scene: &Scene, options: &ProgramOptions) -> bool {
-    let node_local = scene.indenter.as_ref().is_some_and(|ind| ind.force.is_none() && !ind.sealed);
-    node_local && scene.steady.is_none() && options.reuse_factor == ReuseFactor::Condensed && options.pc_type.is_none()
+/// Force control and a sealed contact add rows that are not node-local 4 x
+/// 4 blocks (the depth, coupled to every contact node; the drainage
+/// multipliers): those scenes are condensed only through MUMPS's Schur
+/// complement, so on one rank and with `-porocontact_schur` (the default);
+/// otherwise they factor the whole Jacobian.
+pub fn condenses_contact(scene: &Scene, options: &ProgramOptions, ranks: usize) -> bool {
+    let Some(ind) = scene.indenter.as_ref() else { return false };
+    let node_local = ind.force.is_none() && !ind.sealed;
+    (node_local || (ranks == 1 && options.schur)) && scene.steady.is_none() && options.reuse_factor == ReuseFactor::Condensed && options.pc_type.is_none()
 }
 
 /// Register `displacement` and `pressure` with the PC (a no-op unless the

@@ -205,3 +205,35 @@ fn the_field_split_runs_with_contact_and_gives_the_direct_answer_on_one_and_two_
         assert!(linear > newton, "an iterative solve ({linear} Krylov iterations for {newton} Newton)");
     }
 }
+
+#[test]
+fn force_control_and_a_sealed_contact_solve_through_the_schur_path_as_the_baseline() {
+    // Their contact rows are not node-local (the depth couples every
+    // contact node; the drainage multipliers), so on one rank every stage
+    // goes through the Schur path: one bulk factor per dt, the depth and
+    // the sealed nodes' pressure and drainage unknowns in the Schur set.
+    // Same history as the baseline's, and GMRES around the solve converges
+    // in one iteration per Newton iteration (an exact inverse). The Newton
+    // iterations are not compared: under force control the hold's count
+    // turns on round-off at the semismooth kinks (the baseline itself
+    // takes 70, 77 or 86 with another MUMPS ordering or GMRES around its
+    // LU; measured).
+    let force = edit(&small_relaxation(0.5), "depth = [[0.0, 0.0], [0.3, 3.0e-3]]                       # 10 mm/s, then held", "force = [[0.0, 0.0], [0.3, 60.0]]");
+    let sealed = edit(&small_relaxation(0.0), "direction = \"left\"", "direction = \"left\"\ndrainage = \"sealed\"");
+    for (name, scene) in [("force", &force), ("sealed", &sealed)] {
+        let base = run_scene(&format!("solvers_{name}_base"), scene, 1, &["-porocontact_reuse_factor", "0"]);
+        let schur = run_scene(&format!("solvers_{name}_schur"), scene, 1, &[]);
+        let exact = run_scene(&format!("solvers_{name}_exact"), scene, 1, &["-ksp_type", "gmres", "-ksp_rtol", "1e-10"]);
+        for out in [&schur, &exact] {
+            let d = history_difference(&base, out);
+            assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
+        }
+        let c = run_json(&schur)["contact_linear_solver"].clone();
+        assert_eq!(c["method"], "condensed", "{name}: {c}");
+        let (factorizations, newton) = (c["counts"]["schur_factorizations"].as_f64().unwrap(), total(&schur, "newton_iterations"));
+        assert!(factorizations > 0.0 && factorizations < newton / 2.0, "{name}: {factorizations} factorizations for {newton} Newton iterations: {c}");
+        assert_eq!(c["counts"]["schur_solves"].as_f64().unwrap(), newton, "{name}: one solve per Newton iteration: {c}");
+        let (n, linear) = (total(&exact, "newton_iterations"), total(&exact, "linear_iterations"));
+        assert_eq!(linear, n, "{name}: GMRES iterations {linear} for {n} Newton iterations");
+    }
+}

@@ -36,7 +36,9 @@
 //! only. There, on one rank, `schur` factors the bulk once per step with
 //! MUMPS's Schur complement over the contact nodes' unknowns; elsewhere
 //! (two ranks, or `-porocontact_schur 0`) the whole Jacobian is factored,
-//! once per step, its factor kept for the step's later iterations.
+//! once per step, its factor kept for the step's later iterations. Scenes
+//! whose contact rows are not node-local blocks (force control, a sealed
+//! contact) use `schur` in every stage (`schur_only`), on one rank only.
 
 mod schur;
 
@@ -47,6 +49,7 @@ use nalgebra::DMatrix;
 use crate::dofs::{DofMap, NONE};
 use crate::petsc::{self, CallbackError, DenseMat, DirectSolver, FactorReuse, LaggedSolver, Mat, Scatter, ShellPreconditioner, Vector};
 use schur::SchurPath;
+pub use schur::SchurLayout;
 
 /// Entries of one contact node's Jacobian block (row-major, [u_x, u_y, λ_n, λ_t]).
 pub const BLOCK: usize = 16;
@@ -142,9 +145,10 @@ pub struct ContactCondensation {
     /// MUMPS's Schur complement over the contact window
     /// (`-porocontact_schur 0`: `direct`).
     schur: Option<SchurPath>,
-    /// This stage keeps its dt (set by the driver): condense; else solve
-    /// with `direct`.
-    pub condensing: bool,
+    /// This stage keeps its dt (`set_stage`): condense; else solve with
+    /// `schur` or `direct`. Never with `schur_only`.
+    condensing: bool,
+    schur_only: bool,
     /// The linearization being applied.
     blocks: Vec<[f64; BLOCK]>,
     sigma: Vec<i32>,
@@ -163,7 +167,11 @@ impl ContactCondensation {
     /// the same) and the dof map; `template` has the system's layout.
     /// `direct_policy` decides when the direct path (stages whose dt
     /// changes every step) rebuilds the whole Jacobian's factor.
-    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat, direct_policy: FactorReuse, keep_whole: bool, schur: bool) -> petsc::Result<ContactCondensation> {
+    /// `schur`: the Schur path's layout (one rank), used in stages whose
+    /// dt changes, and in every stage if `schur_only` (contact rows that
+    /// are not node-local: force control, a sealed contact).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(dofs: &DofMap, rows: &[i32], cols: &[i32], template: &Vector, jacobian: &Mat, direct_policy: FactorReuse, keep_whole: bool, schur: Option<SchurLayout>, schur_only: bool) -> petsc::Result<ContactCondensation> {
         let comm = petsc::comm_world();
         let owner = |g: i32| dofs.rank_start.partition_point(|&s| s <= g as usize) - 1;
         let mut nodes = Vec::new();
@@ -190,7 +198,11 @@ impl ContactCondensation {
         let blocks_scatter = Scatter::new(&blocks_owned, &all)?;
         let bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
         let solver = DirectSolver::new(comm, &bulk, "bulk_")?;
-        let schur = if schur && dofs.size == 1 { Some(SchurPath::new(&nodes, template)?) } else { None };
+        assert!(schur.is_some() || !schur_only, "a scene the condensation cannot take needs the Schur path");
+        let schur = match schur {
+            Some(layout) if dofs.size == 1 => Some(SchurPath::new(layout, template)?),
+            _ => None,
+        };
         let direct = LaggedSolver::new(comm, jacobian, "jacobian_")?;
         Ok(ContactCondensation {
             lo: dofs.rank_start[dofs.rank],
@@ -209,7 +221,8 @@ impl ContactCondensation {
             direct_keep: false,
             direct_iterations: 0,
             schur,
-            condensing: true,
+            schur_only,
+            condensing: !schur_only,
             blocks: Vec::new(),
             sigma: Vec::new(),
             e_sigma: DMatrix::zeros(0, 0),
@@ -231,10 +244,31 @@ impl ContactCondensation {
         self.direct_keep = self.direct_policy.keep_factor(shift, self.direct_iterations, 0);
     }
 
+    /// The driver's next stage keeps its dt (`uniform`): condense there,
+    /// where the bulk factor and its columns serve many steps.
+    pub fn set_stage(&mut self, uniform: bool) {
+        self.condensing = uniform && !self.schur_only;
+    }
+
     /// The Jacobian reaches this solver through `set_bulk` and
-    /// `set_contact_blocks` (condensed, or the Schur path), not whole.
+    /// `set_contact_blocks` or `set_contact_entries`, not whole.
     pub fn takes_blocks(&self) -> bool {
         self.condensing || self.schur.is_some()
+    }
+
+    /// The contact entries go to the Schur path (`set_contact_entries`).
+    pub fn schur_active(&self) -> bool {
+        !self.condensing && self.schur.is_some()
+    }
+
+    /// The Jacobian's contact entries (in the pattern's order, after the
+    /// element entries), for the Schur path.
+    pub fn set_contact_entries(&mut self, values: &[f64]) -> petsc::Result<()> {
+        let s = self.schur.as_mut().filter(|_| !self.condensing).expect("the Schur path is active");
+        s.set_entries(&self.bulk, values)?;
+        self.stats.schur_factorizations = s.factorizations;
+        self.stats.schur_sets = s.sets;
+        Ok(())
     }
 
     /// A new bulk (a new dt): `values` in the COO order, with the contact
@@ -264,12 +298,6 @@ impl ContactCondensation {
         let all = self.blocks_scatter.gather(&self.blocks_owned)?;
         self.blocks = all.chunks(BLOCK).map(|c| c.try_into().unwrap()).collect();
         drop(all);
-        if let Some(s) = self.schur.as_mut().filter(|_| !self.condensing) {
-            s.set_blocks(&self.bulk, &self.blocks)?;
-            self.stats.schur_factorizations = s.factorizations;
-            self.stats.schur_sets = s.sets;
-            return Ok(());
-        }
         self.classify();
         let missing: Vec<i32> = self.sigma.iter().copied().filter(|g| self.column_row.contains_key(g) && !self.columns.contains_key(g)).collect();
         self.solve_columns(&missing)?;

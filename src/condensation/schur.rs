@@ -1,26 +1,33 @@
-//! The contact Jacobian's solve in stages whose dt changes at every step
-//! (a relaxation's growing hold steps), on one rank: one factorization of
-//! the contact-free bulk per dt, with MUMPS's Schur complement over the
-//! unknowns of the nodes in contact (`petsc::SchurFactor`).
+//! The contact Jacobian's solve through one factorization of the
+//! contact-free bulk per dt, with MUMPS's Schur complement over the
+//! unknowns of the nodes in contact (`petsc::SchurFactor`), on one rank.
 //!
-//! There the columns of A⁻¹ of the condensation proper would serve one step
-//! only, so that path factors the whole Jacobian instead and keeps the
-//! factor for GMRES over the step's later Newton iterations (3-4 solves
-//! each). Here a Newton iteration costs one solve and a dense LU of the
-//! Schur block: the contact blocks differ from A's only on the Schur
-//! unknowns, so the Schur complement of the Jacobian is S_A + E, with E the
-//! blocks' differences from `bulk_block`, and the solve is exact.
+//! It serves the stages whose dt changes at every step (a relaxation's
+//! growing hold steps), where the columns of A⁻¹ of the condensation proper
+//! would serve one step only, and every stage of the scenes whose contact
+//! rows are not node-local (force control: the depth unknown couples every
+//! node; a sealed contact: the drainage multipliers), which that
+//! condensation does not take.
 //!
-//! The Schur set is the nodes in contact and `MARGIN` nodes either side,
-//! not the whole contact window: a larger set makes every factorization
-//! dearer (its unknowns are eliminated last). A node out of contact (λ = 0,
-//! its multiplier rows A's) outside the set differs from A only in its
-//! force columns: its λ is r_λ, and those columns move to the right-hand
-//! side before the solve. A node that comes into contact outside the set
-//! makes a new set, with a new symbolic factorization.
+//! Write the Jacobian as J = A + E: A is the bulk plus `SchurLayout::bulk`
+//! on the contact entries (the identity on every multiplier row, a free
+//! node's drainage row), E the rest of the contact entries. If E lives on
+//! the Schur set s, the Schur complement of J over s is S_A + E_ss, and a
+//! solve with J is MUMPS's forward pass, a dense LU of S_A + E_ss and its
+//! backward pass: one solve per Newton iteration, exact, and no new sparse
+//! factorization for a new E.
+//!
+//! An unknown whose rows in J and A are both the identity's (a multiplier
+//! out of contact) is known before the solve, x_j = r_j: E's entries in its
+//! column (the force columns) move to the right-hand side, wherever their
+//! row. Every other entry of E must lie in s × s. The set is the nodes with
+//! such entries, with `MARGIN` nodes either side (a larger set makes every
+//! factorization dearer: its unknowns are eliminated last), and the global
+//! unknowns with such entries (the depth); an entry outside it makes a new
+//! set, with a new symbolic factorization.
 
-use super::{bulk_block, is_decoupled, BLOCK};
-use crate::dofs::NONE;
+use std::collections::HashMap;
+
 use crate::petsc::{self, Mat, SchurFactor, Vector};
 
 /// Nodes of the contact window added to the Schur set on either side of
@@ -28,22 +35,48 @@ use crate::petsc::{self, Mat, SchurFactor, Vector};
 /// nodes keeps the set.
 const MARGIN: usize = 4;
 
+/// What the Schur path needs to know of the contact entries of the
+/// Jacobian (one rank: global indices are local).
+pub struct SchurLayout {
+    /// The contact entries' (row, column), in the Jacobian's COO order
+    /// after the element entries (negative: an eliminated unknown).
+    pub rows: Vec<i32>,
+    pub cols: Vec<i32>,
+    /// A's values at those entries.
+    pub bulk: Vec<f64>,
+    /// Each contact-window node's unknowns (in window order), and the
+    /// unknowns of no node (the depth under force control).
+    pub nodes: Vec<Vec<i32>>,
+    pub globals: Vec<i32>,
+    /// The unknowns with no element entries (the multipliers, the depth).
+    pub constraints: Vec<i32>,
+}
+
+/// Where an unknown of the contact entries belongs.
+#[derive(Clone, Copy, PartialEq)]
+enum Owner {
+    Node(usize),
+    Global(usize),
+}
+
 pub struct SchurPath {
-    /// The contact window's nodes' unknowns ([u_x, u_y, λ_n, λ_t], NONE
-    /// where absent), in the condensation's order.
-    nodes: Vec<[i32; 4]>,
-    /// The nodes in contact when the set was made, which nodes are in it
-    /// (those and `MARGIN` either side), the factor built for it, and each
-    /// node's unknowns' positions in its Schur block.
+    layout: SchurLayout,
+    owner: HashMap<i32, Owner>,
+    /// Constraint unknowns whose row and column in A are the identity's.
+    identity_in_a: Vec<i32>,
+    /// The nodes and globals the set was made for (with E entries), the
+    /// nodes in it (those and `MARGIN` either side), the factor built for
+    /// it, and each unknown's position in its Schur block.
     core: Vec<bool>,
     members: Vec<bool>,
+    globals_in: Vec<bool>,
     factor: Option<SchurFactor>,
-    slots: Vec<[Option<usize>; 4]>,
+    position: HashMap<i32, usize>,
     /// The factor holds the current bulk.
     bulk_current: bool,
     block: Vec<f64>,
-    /// The force columns of the nodes outside the set: (u row, λ column,
-    /// value), moved to the right-hand side by `solve`.
+    /// E's entries in known unknowns' columns: (row, column, value), moved
+    /// to the right-hand side by `solve`.
     moved: Vec<(usize, usize, f64)>,
     work: Vector,
     /// Schur sets made, factorizations and solves, over all sets.
@@ -53,14 +86,25 @@ pub struct SchurPath {
 }
 
 impl SchurPath {
-    /// For the window's `nodes`; `template` has the system's layout.
-    pub fn new(nodes: &[[i32; 4]], template: &Vector) -> petsc::Result<SchurPath> {
+    /// For the contact entries of `layout`; `template` has the system's layout.
+    pub fn new(layout: SchurLayout, template: &Vector) -> petsc::Result<SchurPath> {
+        let mut owner = HashMap::new();
+        for (k, unknowns) in layout.nodes.iter().enumerate() {
+            owner.extend(unknowns.iter().filter(|&&g| g >= 0).map(|&g| (g, Owner::Node(k))));
+        }
+        owner.extend(layout.globals.iter().enumerate().map(|(k, &g)| (g, Owner::Global(k))));
+        let rows_as_identity = identity_rows(&layout, &layout.bulk);
+        let mut identity_in_a: Vec<i32> = layout.constraints.iter().copied().filter(|j| rows_as_identity.binary_search(j).is_ok() && zero_column(&layout, *j)).collect();
+        identity_in_a.sort_unstable();
+        let (n, m) = (layout.nodes.len(), layout.globals.len());
         Ok(SchurPath {
-            nodes: nodes.to_vec(),
-            core: vec![false; nodes.len()],
-            members: vec![false; nodes.len()],
+            owner,
+            identity_in_a,
+            core: vec![false; n],
+            members: vec![false; n],
+            globals_in: vec![false; m],
             factor: None,
-            slots: Vec::new(),
+            position: HashMap::new(),
             bulk_current: false,
             block: Vec::new(),
             moved: Vec::new(),
@@ -68,6 +112,7 @@ impl SchurPath {
             sets: 0,
             factorizations: 0,
             solves: 0,
+            layout,
         })
     }
 
@@ -76,13 +121,23 @@ impl SchurPath {
         self.bulk_current = false;
     }
 
-    /// The Jacobian's contact blocks (every node's, in node order): a new
-    /// Schur set if a node in contact lies outside it, the bulk factored if
-    /// it changed, and the Schur block set to S_A + E.
-    pub fn set_blocks(&mut self, bulk: &Mat, blocks: &[[f64; BLOCK]]) -> petsc::Result<()> {
-        let coupled: Vec<bool> = self.nodes.iter().zip(blocks).map(|(d, b)| !is_decoupled(d, b)).collect();
-        if self.factor.is_none() || coupled.iter().zip(&self.members).any(|(&c, &m)| c && !m) {
-            self.new_set(bulk, &coupled)?;
+    /// The Jacobian's contact entries (`values`, in `layout` order; empty:
+    /// A's): a new Schur set if E has entries outside it, the bulk factored
+    /// if it changed, and the Schur block set to S_A + E_ss.
+    pub fn set_entries(&mut self, bulk: &Mat, values: &[f64]) -> petsc::Result<()> {
+        let l = &self.layout;
+        let values = if values.is_empty() { &l.bulk[..] } else { values };
+        assert_eq!(values.len(), l.rows.len(), "the contact entries of the Jacobian's pattern");
+        let rows_as_identity = identity_rows(l, values);
+        let known: Vec<i32> = self.identity_in_a.iter().copied().filter(|j| rows_as_identity.binary_search(j).is_ok()).collect();
+        let entries: Vec<(i32, i32, f64)> = (0..values.len())
+            .filter(|&k| l.rows[k] >= 0 && l.cols[k] >= 0 && values[k] != l.bulk[k])
+            .map(|k| (l.rows[k], l.cols[k], values[k] - l.bulk[k]))
+            .collect();
+        let (moved, kept): (Vec<_>, Vec<_>) = entries.into_iter().partition(|(_, j, _)| known.binary_search(j).is_ok());
+        let outside = kept.iter().any(|(i, j, _)| !self.position.contains_key(i) || !self.position.contains_key(j));
+        if self.factor.is_none() || outside {
+            self.new_set(bulk, &kept)?;
         }
         if !self.bulk_current {
             if let Err(e) = self.factor.as_mut().expect("made above").factor(bulk) {
@@ -97,54 +152,45 @@ impl SchurPath {
         let m = factor.size();
         self.block.clear();
         self.block.extend_from_slice(factor.bulk_schur());
-        self.moved.clear();
-        let t = bulk_block();
-        for (k, (d, b)) in self.nodes.iter().zip(blocks).enumerate() {
-            let e = |i: usize, j: usize| b[i * 4 + j] - t[i * 4 + j];
-            if self.members[k] {
-                let slots = &self.slots[k];
-                for (i, si) in slots.iter().enumerate() {
-                    for (j, sj) in slots.iter().enumerate() {
-                        if let (Some(r), Some(c)) = (si, sj) {
-                            self.block[c * m + r] += e(i, j);
-                        }
-                    }
-                }
-            } else {
-                for i in (0..2).filter(|&i| d[i] != NONE) {
-                    for j in (2..4).filter(|&j| d[j] != NONE && e(i, j) != 0.0) {
-                        self.moved.push((d[i] as usize, d[j] as usize, e(i, j)));
-                    }
-                }
-            }
+        for (i, j, v) in kept {
+            self.block[self.position[&j] * m + self.position[&i]] += v;
         }
+        self.moved = moved.into_iter().map(|(i, j, v)| (i as usize, j as usize, v)).collect();
         factor.set_schur_block(&self.block)
     }
 
-    /// The nodes in contact (`coupled`) and those the old set was made
-    /// for, with `MARGIN` nodes either side: its symbolic factorization.
-    /// With no node in contact the set is empty (a plain LU factor).
-    fn new_set(&mut self, bulk: &Mat, coupled: &[bool]) -> petsc::Result<()> {
-        let n = self.nodes.len();
-        let core: Vec<bool> = (0..n).map(|k| coupled[k] || self.core[k]).collect();
+    /// The nodes and globals of the `kept` entries and those the old set was
+    /// made for, with `MARGIN` nodes either side: its symbolic
+    /// factorization. With no such entry the set is empty (a plain LU).
+    fn new_set(&mut self, bulk: &Mat, kept: &[(i32, i32, f64)]) -> petsc::Result<()> {
+        for &g in kept.iter().flat_map(|(i, j, _)| [i, j]) {
+            match self.owner.get(&g) {
+                Some(Owner::Node(k)) => self.core[*k] = true,
+                Some(Owner::Global(k)) => self.globals_in[*k] = true,
+                None => panic!("a contact entry at unknown {g}, which belongs to no contact node"),
+            }
+        }
+        let n = self.core.len();
         let mut members = vec![false; n];
-        for k in (0..n).filter(|&k| core[k]) {
+        for k in (0..n).filter(|&k| self.core[k]) {
             members[k.saturating_sub(MARGIN)..(k + MARGIN + 1).min(n)].fill(true);
         }
-        let mut unknowns: Vec<i32> = (0..n).filter(|&k| members[k]).flat_map(|k| self.nodes[k]).filter(|&g| g != NONE).collect();
+        let l = &self.layout;
+        let node_unknowns = (0..n).filter(|&k| members[k]).flat_map(|k| l.nodes[k].iter().copied());
+        let global_unknowns = l.globals.iter().zip(&self.globals_in).filter(|(_, &i)| i).map(|(&g, _)| g);
+        let mut unknowns: Vec<i32> = node_unknowns.chain(global_unknowns).filter(|&g| g >= 0).collect();
         unknowns.sort_unstable();
-        let position = |g: i32| (g != NONE).then(|| unknowns.binary_search(&g).expect("listed"));
-        self.slots = (0..n).map(|k| if members[k] { self.nodes[k].map(position) } else { [None; 4] }).collect();
+        unknowns.dedup();
+        self.position = unknowns.iter().enumerate().map(|(p, &g)| (g, p)).collect();
         self.factor = None;
         self.factor = Some(SchurFactor::new(bulk, &unknowns, "bulk_")?);
-        self.core = core;
         self.members = members;
         self.bulk_current = false;
         self.sets += 1;
         Ok(())
     }
 
-    /// x = J⁻¹ r with the blocks last set.
+    /// x = J⁻¹ r with the entries last set.
     pub fn solve(&mut self, r: &Vector, x: &mut Vector) -> petsc::Result<()> {
         let factor = self.factor.as_mut().ok_or_else(|| petsc::PetscError::bad_state("the Schur path's factor failed".into()))?;
         self.solves += 1;
@@ -169,4 +215,28 @@ impl SchurPath {
         }
         solved
     }
+}
+
+/// The constraint unknowns whose row of the contact entries with `values`
+/// is the identity's (sorted). Their rows have no element entries.
+fn identity_rows(l: &SchurLayout, values: &[f64]) -> Vec<i32> {
+    let mut rows: HashMap<i32, (f64, bool)> = l.constraints.iter().map(|&j| (j, (0.0, false))).collect();
+    for k in 0..l.rows.len() {
+        if let Some((diagonal, off)) = rows.get_mut(&l.rows[k]) {
+            if l.cols[k] == l.rows[k] {
+                *diagonal += values[k];
+            } else if l.cols[k] >= 0 && values[k] != 0.0 {
+                *off = true;
+            }
+        }
+    }
+    let mut identity: Vec<i32> = rows.into_iter().filter(|(_, (d, off))| *d == 1.0 && !off).map(|(j, _)| j).collect();
+    identity.sort_unstable();
+    identity
+}
+
+/// Column `j` of A's contact entries is zero off the diagonal (a constraint
+/// unknown has no element entries).
+fn zero_column(l: &SchurLayout, j: i32) -> bool {
+    (0..l.rows.len()).all(|k| l.cols[k] != j || l.rows[k] == j || l.rows[k] < 0 || l.bulk[k] == 0.0)
 }

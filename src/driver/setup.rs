@@ -112,11 +112,13 @@ impl<'a> RunContext<'a> {
             let reuse = solver::factor_reuse(scene, &options, &ts.snes()?)?;
             ts.set_factor_reuse(reuse)?;
             drop(s);
-            let shell = if frame == Frame::Lab && solver::condenses_contact(scene, &options) {
+            let shell = if frame == Frame::Lab && solver::condenses_contact(scene, &options, size) {
                 let s = sim.borrow();
                 let (rows, cols) = s.disc.coo_pattern();
                 let policy = solver::direct_factor_reuse(&options);
-                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy, options.condensed_columns, options.schur)?));
+                let layout = (size == 1 && options.schur).then(|| s.disc.schur_layout());
+                let schur_only = scene.indenter.as_ref().is_some_and(|i| i.force.is_some() || i.sealed);
+                let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy, options.condensed_columns, layout, schur_only)?));
                 drop(s);
                 let snes = ts.snes()?;
                 // a Krylov method, another line search or nonlinear solver,

@@ -148,7 +148,7 @@ impl Stepper {
             // equal steps; a geometric or adaptive stage changes dt at
             // every step, and there a factorization of the Jacobian is
             // cheaper than a bulk factor and its columns each step
-            c.borrow_mut().condensing = matches!(stage.spacing, crate::scene::Spacing::Uniform);
+            c.borrow_mut().set_stage(matches!(stage.spacing, crate::scene::Spacing::Uniform));
         }
         match &self.planned {
             Some(_) => {
