@@ -6,7 +6,8 @@
 # iteration (0), measured in one run, on 1 and 2 ranks:
 # - configs/slide.toml (u_n = 3 mm, V_s = 0.7 mm/s, 30 mm of sliding in 60
 #   steps) at R/30 and at the paper's R/120;
-# - configs/relax.toml (a geometric relaxation stage: a new dt every step,
+# - configs/relax.toml, also under force control and with a sealed contact
+#   (a geometric relaxation stage: a new dt every step,
 #   solved on one rank through MUMPS's Schur complement over the contact,
 #   -porocontact_schur 0 for the whole Jacobian's factor kept within a step);
 # - the Fig. 8 relaxation sweep (18 runs, configs/sweep_fig8.toml), the
@@ -15,6 +16,10 @@
 # sweep's histories are compared in full).
 source "$(dirname "$0")/lib.sh"
 sed 's/h_min = 1.0e-3/h_min = 2.5e-4/' configs/slide.toml > "$work/slide_r120.toml"
+# relax.toml under force control (60 N/m) with mu = 0.5, and with a sealed
+# contact: rows that are not node-local, condensed through the Schur path
+sed -e 's/^depth = .*/force = [[0.0, 0.0], [0.3, 60.0]]/' -e 's/^direction = "left"/direction = "left"\nfriction = 0.5/' configs/relax.toml > "$work/relax_force.toml"
+sed -e 's/^direction = "left"/direction = "left"\ndrainage = "sealed"/' configs/relax.toml > "$work/relax_sealed.toml"
 row() { # label ranks scene [options]
   local label=$1 ranks=$2 scene=$3; shift 3
   local out="$work/out_$RANDOM"
@@ -54,6 +59,10 @@ row "relax R/30, condensed (default: Schur in the hold)" 1 configs/relax.toml
 row "relax R/30, condensed, -porocontact_schur 0" 1 configs/relax.toml -porocontact_schur 0
 row "relax R/30, lagged over dt changes" 1 configs/relax.toml -porocontact_reuse_factor lagged -porocontact_reuse_across_dt
 row "relax R/30, baseline (0)" 1 configs/relax.toml -porocontact_reuse_factor 0
+row "relax R/30 under force control, condensed (Schur)" 1 "$work/relax_force.toml"
+row "relax R/30 under force control, baseline (0)" 1 "$work/relax_force.toml" -porocontact_reuse_factor 0
+row "relax R/30 sealed, condensed (Schur)" 1 "$work/relax_sealed.toml"
+row "relax R/30 sealed, baseline (0)" 1 "$work/relax_sealed.toml" -porocontact_reuse_factor 0
 echo
 for mode in condensed noschur 0; do
   case $mode in
