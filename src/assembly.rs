@@ -325,8 +325,10 @@ impl Discretization {
         v
     }
 
-    /// The contact entries as the Schur path sees them (one rank).
+    /// The contact entries as the Schur path sees them (one rank: the
+    /// depth's diagonal in A is the first contact node's entry).
     pub fn schur_layout(&self) -> SchurLayout {
+        assert!(self.dofs.size == 1 && (self.depth_unknown.is_none() || !self.contact.is_empty()), "the Schur path runs on one rank, with a contact window");
         let (rows, cols) = self.coo_pattern();
         let el = self.element_jacobian_len();
         let nodes: Vec<Vec<i32>> = self.contact.iter().map(|cn| cn.dofs.iter().copied().chain(cn.drain.iter().flat_map(|(pq, _)| *pq)).collect()).collect();

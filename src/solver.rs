@@ -217,7 +217,8 @@ pub fn direct_factor_reuse(options: &ProgramOptions) -> FactorReuse {
 /// otherwise they factor the whole Jacobian.
 pub fn condenses_contact(scene: &Scene, options: &ProgramOptions, ranks: usize) -> bool {
     let Some(ind) = scene.indenter.as_ref() else { return false };
-    let node_local = ind.force.is_none() && !ind.sealed;
+    // an elastic sealed scene has no drainage rows
+    let node_local = ind.force.is_none() && !(ind.sealed && scene.material.has_pressure());
     (node_local || (ranks == 1 && options.schur)) && scene.steady.is_none() && options.reuse_factor == ReuseFactor::Condensed && options.pc_type.is_none()
 }
 

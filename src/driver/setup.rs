@@ -117,7 +117,8 @@ impl<'a> RunContext<'a> {
                 let (rows, cols) = s.disc.coo_pattern();
                 let policy = solver::direct_factor_reuse(&options);
                 let layout = (size == 1 && options.schur).then(|| s.disc.schur_layout());
-                let schur_only = scene.indenter.as_ref().is_some_and(|i| i.force.is_some() || i.sealed);
+                // rows that are not node-local blocks: the depth, drainage
+                let schur_only = s.disc.depth_unknown.is_some() || s.disc.contact.iter().any(|c| c.drain.is_some());
                 let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy, options.condensed_columns, layout, schur_only)?));
                 drop(s);
                 let snes = ts.snes()?;
