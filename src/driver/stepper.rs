@@ -144,10 +144,10 @@ impl Stepper {
         self.planned = ctx.scene.stage_times(i);
         ctx.ts.set_max_time(stage.until)?;
         if let Some(c) = &ctx.sim.borrow().condensation {
-            // condense where the bulk factor serves many steps: a stage of
-            // equal steps; a geometric or adaptive stage changes dt at
-            // every step, and there a factorization of the Jacobian is
-            // cheaper than a bulk factor and its columns each step
+            // condense where the bulk factor and its columns serve many
+            // steps: a stage of equal steps; a geometric or adaptive stage
+            // changes dt at every step, and there the columns would serve
+            // one step (the Schur path, or the Jacobian's own factor)
             c.borrow_mut().set_stage(matches!(stage.spacing, crate::scene::Spacing::Uniform));
         }
         match &self.planned {

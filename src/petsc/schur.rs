@@ -28,8 +28,8 @@ pub struct SchurFactor {
     /// numeric factorization.
     size: usize,
     bulk_schur: Vec<f64>,
-    pub factorizations: usize,
-    pub solves: usize,
+    /// Numeric factorizations (the first comes after the symbolic one).
+    factorizations: usize,
 }
 
 impl SchurFactor {
@@ -49,7 +49,7 @@ impl SchurFactor {
         let mut factor: ffi::Mat = std::ptr::null_mut();
         let mumps = CString::new("mumps").unwrap();
         call!(MatGetFactor(a.raw, mumps.as_ptr(), ffi::MAT_FACTOR_LU, &mut factor))?;
-        let f = SchurFactor { factor, size: schur.len(), bulk_schur: Vec::new(), factorizations: 0, solves: 0 };
+        let f = SchurFactor { factor, size: schur.len(), bulk_schur: Vec::new(), factorizations: 0 };
         // MatGetFactor names the factor's options by `a`'s factor prefix,
         // which only a KSP sets: name them here (read at the symbolic
         // factorization)
@@ -117,9 +117,7 @@ impl SchurFactor {
             // Schur block leaves at 1
             call!(MatMumpsSetIcntl(self.factor, 26, -1))?;
         }
-        call!(MatSolve(self.factor, b.raw, x.raw))?;
-        self.solves += 1;
-        Ok(())
+        call!(MatSolve(self.factor, b.raw, x.raw))
     }
 
     /// Run `f` on the factor's own Schur block; it is unfactored after.
