@@ -754,6 +754,9 @@ pub struct Simulation {
     /// takes it in blocks (a `preonly` KSP on the condensation's shell PC,
     /// the `basic` line search of `newtonls`): its assembly is then skipped.
     pub matrix_unread_when_condensed: bool,
+    /// The bulk's values at the contact entries (`bulk_contact_values`,
+    /// fixed for the run).
+    bulk_contact: Vec<f64>,
     /// The second past state of a BDF2 step (None: backward Euler).
     pub bdf2: Option<Bdf2>,
     /// Added to Newton's initial guess (the last solution) at the next step:
@@ -782,6 +785,7 @@ impl Simulation {
             condensation: None,
             condensed_bulk_current: false,
             matrix_unread_when_condensed: false,
+            bulk_contact: disc.bulk_contact_values(),
             bdf2: None,
             guess_increment: None,
             u_old: Vec::new(),
@@ -1055,13 +1059,13 @@ impl Simulation {
     /// contact blocks.
     fn condense(&self, c: &mut ContactCondensation, vals: &mut Vec<f64>, new_bulk: bool) -> petsc::Result<()> {
         let el = self.disc.element_jacobian_len();
-        let bulk_contact = self.disc.bulk_contact_values();
+        let bulk_contact = &self.bulk_contact;
         let contact: Vec<f64> = if vals.len() == el { bulk_contact.clone() } else { vals[el..].to_vec() };
         if new_bulk {
             // the bulk's values in place of the contact entries, in the
             // same buffer (no copy of the element entries)
             vals.truncate(el);
-            vals.extend_from_slice(&bulk_contact);
+            vals.extend_from_slice(bulk_contact);
             let set = c.set_bulk(vals);
             vals.truncate(el);
             vals.extend_from_slice(&contact);

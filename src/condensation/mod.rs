@@ -54,12 +54,12 @@ pub use schur::SchurLayout;
 /// Entries of one contact node's Jacobian block (row-major, [u_x, u_y, λ_n, λ_t]).
 pub const BLOCK: usize = 16;
 
-/// A's part of a contact node's block: nothing on the displacement rows,
 /// The memory the whole columns of A⁻¹ may take, summed over the ranks
 /// (bytes): 1 GB holds 4300 columns at R/30 (29k unknowns) and 700 at
 /// R/120 (174k); beyond it a condensed solve solves twice.
 const COLUMN_BUDGET: usize = 1 << 30;
 
+/// A's part of a contact node's block: nothing on the displacement rows,
 /// the identity on the multiplier rows.
 pub fn bulk_block() -> [f64; BLOCK] {
     let mut t = [0.0; BLOCK];
