@@ -20,7 +20,7 @@
 //! transport matrix (`assembly::Frame::Comoving`), solved by PETSc's SNES
 //! with the same options and defaults as the TS's Newton solver. The side
 //! where the material enters carries the inflow condition
-//! (`comoving_scene`). `run --guess DIR` starts from another steady state.
+//! (`frame::comoving_scene`). `run --guess DIR` starts from another steady state.
 //!
 //! The first solve starts from the undeformed state; if semismooth Newton
 //! does not converge from there, the depth is reached in steps (each solve
@@ -34,53 +34,17 @@ use mpi::traits::*;
 
 use super::measures::StepInfo;
 use super::outputs::{Outputs, Position};
+use super::frame::frame;
+use super::initial_state::start_from;
 use super::steady::Steady;
 use super::{finish, End, Error, Forces, RunContext, RunOptions, RunSummary};
 use crate::assembly::{Frame, Simulation};
 use crate::collective::{Agreement, Shared};
-use crate::dofs::NONE;
 use crate::petsc::{self, NonlinearSolver, SolveReport, Vector};
-use crate::scene::{FluidBc, Scene};
+use crate::scene::Scene;
 
 /// Depth fractions of the fallback continuation.
 const DEPTH_RAMP: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
-
-/// The comoving frame of a steady scene: the indenter's signed velocity, the
-/// final depth of its program, and the reference time of the mass-balance
-/// rows, the time to cross the smallest element (as a transient step of
-/// one element's sliding would be).
-pub fn frame(scene: &Scene) -> Option<Frame> {
-    let (ind, st) = (scene.indenter.as_ref()?, scene.steady.as_ref()?);
-    // under force control the depth is an unknown, and the loads are read
-    // at the end of the force program
-    let (time, depth) = match &ind.force {
-        Some(force) => (force.points.last()?.0, 0.0),
-        None => *ind.depth.points.last()?,
-    };
-    Some(Frame::Comoving { vx: ind.direction * st.velocity, tau: scene.mesh.h_min / st.velocity, depth, time, supg: st.supg })
-}
-
-/// The scene as the comoving frame solves it: the side where the material
-/// enters carries the transport's inflow condition, the material arrives
-/// undisturbed (ε_v = 0, imposed weakly by the integrated transport term),
-/// in place of a drained condition.
-///
-/// Why: the transport term -vx ∂_ξ ε_v is first order along ξ and needs an
-/// inflow value; a drained side (p = 0) removes the pressure test
-/// functions there, so nothing would fix the part of ε_v that is constant
-/// along a streamline (measured: the undrained limit 3 % too compliant on a
-/// 0.6 m domain, 0.7 % on the paper's; with the inflow condition 0.1 %).
-/// Far upstream (tens of contact widths) p = 0 and ε_v = 0 both hold; the
-/// transient solver gets ε_v = 0 from its initial state instead.
-pub fn comoving_scene(scene: &Scene) -> Scene {
-    let mut s = scene.clone();
-    let moving_left = s.indenter.as_ref().is_some_and(|i| i.direction < 0.0);
-    let inflow = if moving_left { &mut s.boundary.left } else { &mut s.boundary.right };
-    if inflow.fluid == Some(FluidBc::Drained) {
-        inflow.fluid = Some(FluidBc::Impermeable);
-    }
-    s
-}
 
 /// Solve F(U) = 0 from `u` (updated in place): straight to the depth, or,
 /// when that fails, through `DEPTH_RAMP` (of the force, under force
@@ -197,72 +161,6 @@ pub fn run(
         last_forces: None,
         steady_forces: forces,
     })
-}
-
-/// Load the solution of the run in `dir` (its checkpoint, node by node: any
-/// number of ranks) as Newton's initial guess. Refused (exit code 2) when
-/// there is none or it belongs to another mesh.
-pub(super) fn start_from(ctx: &mut RunContext, dir: &std::path::Path, flag: &str) -> Result<(), Error> {
-    let path = crate::checkpoint::path(dir);
-    // a steady run's state (in the indenter's frame, like this one's)
-    let run = std::fs::read_to_string(dir.join("run.json")).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
-    let steady = run.as_ref().is_some_and(|r| r["steady_state"]["method"] == "comoving");
-    let read = crate::checkpoint::read(&path).and_then(|(_, values)| {
-        let n = ctx.node_order.len();
-        if !steady {
-            return Err("is not a steady run (run.json has no comoving steady_state): a transient state is in the laboratory's frame".into());
-        }
-        if values.len() == n {
-            return Ok(values);
-        }
-        // a transient scene's contact window spans the indenter's path, the
-        // steady one's only its place: the same mesh, other multipliers
-        let window = run.as_ref().and_then(|r| Some([r["scene"]["indenter"]["window"][0].as_f64()?, r["scene"]["indenter"]["window"][1].as_f64()?]));
-        let frictional = run.as_ref().is_some_and(|r| r["scene"]["indenter"]["friction"].as_f64().is_some_and(|mu| mu > 0.0));
-        window
-            .and_then(|w| remap_contact_window(&ctx.sim.borrow().disc, &values, w, frictional))
-            .ok_or_else(|| format!("its checkpoint holds {} values, this scene needs {n}: the state must come from a run on the same mesh", values.len()))
-    });
-    ctx.agreement.check(read.as_ref().map(|_| ()).map_err(|e| Shared::error(2, format!("{flag} {}: {e}", dir.display()))), 0)?;
-    let Ok(values) = read else { unreachable!("the ranks agreed that none failed") };
-    ctx.load_solution(&values)
-}
-
-/// Values in this discretization's node order from a checkpoint of the
-/// same mesh whose contact window was `window` (and with tangential
-/// multipliers if `frictional`): nodes' own unknowns as they are, the
-/// multipliers where both windows have them, zero (out of contact) where
-/// only this one does. None if the counts do not fit.
-fn remap_contact_window(disc: &crate::assembly::Discretization, values: &[f64], window: [f64; 2], frictional: bool) -> Option<Vec<f64>> {
-    let (dofs, mesh) = (&disc.dofs, &disc.mesh);
-    if dofs.indenter.is_some() || dofs.drain_dof.iter().any(|&g| g != NONE) {
-        // force control and a sealed contact store more per node: the
-        // windows must then match as they are
-        return None;
-    }
-    let (_, nj) = mesh.node_grid();
-    let mut out = Vec::with_capacity(values.len());
-    let mut at = 0;
-    for (n, d) in dofs.node_dofs.iter().enumerate() {
-        let own = d.iter().filter(|&&g| g != NONE).count();
-        out.extend_from_slice(values.get(at..at + own)?);
-        at += own;
-        let (i, j) = mesh.node_ij(n);
-        let had = if j == nj - 1 && mesh.xn[i] >= window[0] && mesh.xn[i] <= window[1] { 1 + frictional as usize } else { 0 };
-        let source = values.get(at..at + had)?;
-        at += had;
-        for (k, g) in [dofs.contact_dof[n], dofs.contact_dof_t[n]].into_iter().enumerate() {
-            if g != NONE {
-                out.push(source.get(k).copied().unwrap_or(0.0));
-            }
-        }
-    }
-    out.extend(values.get(at..)?.iter().take(dofs.plate.is_some() as usize));
-    (at + dofs.plate.is_some() as usize == values.len() && out.len() == checkpoint_len(dofs)).then_some(out)
-}
-
-fn checkpoint_len(dofs: &crate::dofs::DofMap) -> usize {
-    crate::checkpoint::node_order(dofs).len()
 }
 
 /// What run.json says of a steady solve.

@@ -17,7 +17,10 @@
 //! - [`comoving`]: a steady scene (`[steady]`), solved in the indenter's
 //!   frame beside the time loop: the same set-up ([`RunContext::in_frame`])
 //!   and outputs, one SNES solve in place of the [`Stepper`], then
-//!   [`Outputs::record`] with step 1 and `finish` with `(1, time)`.
+//!   [`Outputs::record`] with step 1 and `finish` with `(1, time)`;
+//!   [`frame`](mod@frame): the indenter's frame and the scene it solves,
+//!   pure functions of the scene; [`initial_state`]: a run's start from
+//!   another run's solution (`--guess`, `--initial`).
 
 use std::path::Path;
 use std::rc::Rc;
@@ -30,7 +33,9 @@ use crate::petsc;
 use crate::scene::Scene;
 
 pub mod comoving;
+pub mod frame;
 pub mod hooks;
+pub mod initial_state;
 pub mod measures;
 pub mod memory;
 pub mod outputs;
@@ -166,7 +171,7 @@ pub fn run(
     if let Some(dir) = options.initial {
         // the comoving state in the laboratory's frame at t = 0, where the
         // indenter's centre is at x = 0 (ξ = x)
-        comoving::start_from(&mut ctx, dir, "--initial")?;
+        initial_state::start_from(&mut ctx, dir, "--initial")?;
     }
     let resume = if options.resume { Some(ctx.resume()?) } else { None };
     let resumed = resume.as_ref().map(|r| &r.state);

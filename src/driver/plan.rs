@@ -12,7 +12,7 @@ use crate::solver;
 /// `porocontact plan`: what a run would do, without solving.
 pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
     // a steady scene is solved as `comoving_scene` has it (the inflow side)
-    let solved = if scene.steady.is_some() { super::comoving::comoving_scene(scene) } else { scene.clone() };
+    let solved = if scene.steady.is_some() { super::frame::comoving_scene(scene) } else { scene.clone() };
     let disc = Discretization::new(solved.clone(), world.rank() as usize, world.size() as usize);
     let (applied, _) = solver::configure(scene)?;
     if world.rank() != 0 {

@@ -76,7 +76,7 @@ impl<'a> RunContext<'a> {
 
     /// As `new`, with the equations written in `frame`: in the comoving
     /// frame of a steady solve the discretization is that of
-    /// `comoving::comoving_scene` (the inflow side's condition).
+    /// `frame::comoving_scene` (the inflow side's condition).
     pub fn in_frame(scene: &'a Scene, out: &'a Path, world: &'a SimpleCommunicator, agreement: Rc<Agreement>, frame: Frame) -> Result<RunContext<'a>, Error> {
         let start = Instant::now();
         let rank = world.rank() as usize;
@@ -84,7 +84,7 @@ impl<'a> RunContext<'a> {
         let comm = petsc::comm_world();
         let mut disc = match frame {
             Frame::Lab => Discretization::new(scene.clone(), rank, size),
-            Frame::Comoving { .. } => Discretization::new(super::comoving::comoving_scene(scene), rank, size),
+            Frame::Comoving { .. } => Discretization::new(super::frame::comoving_scene(scene), rank, size),
         };
         disc.frame = frame;
         let counts = unknowns(&disc);

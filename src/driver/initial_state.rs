@@ -1,0 +1,75 @@
+//! A run's initial state from another run's solution: `run --guess DIR`
+//! (a steady scene's Newton guess) and `run --initial DIR` (a transient
+//! scene starting from a steady state). Both read the other run's
+//! checkpoint node by node, so any number of ranks wrote it.
+
+use super::{Error, RunContext};
+use crate::collective::Shared;
+use crate::dofs::NONE;
+
+/// Load the solution of the run in `dir` (its checkpoint, node by node: any
+/// number of ranks) as Newton's initial guess. Refused (exit code 2) when
+/// there is none or it belongs to another mesh.
+pub fn start_from(ctx: &mut RunContext, dir: &std::path::Path, flag: &str) -> Result<(), Error> {
+    let path = crate::checkpoint::path(dir);
+    // a steady run's state (in the indenter's frame, like this one's)
+    let run = std::fs::read_to_string(dir.join("run.json")).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+    let steady = run.as_ref().is_some_and(|r| r["steady_state"]["method"] == "comoving");
+    let read = crate::checkpoint::read(&path).and_then(|(_, values)| {
+        let n = ctx.node_order.len();
+        if !steady {
+            return Err("is not a steady run (run.json has no comoving steady_state): a transient state is in the laboratory's frame".into());
+        }
+        if values.len() == n {
+            return Ok(values);
+        }
+        // a transient scene's contact window spans the indenter's path, the
+        // steady one's only its place: the same mesh, other multipliers
+        let window = run.as_ref().and_then(|r| Some([r["scene"]["indenter"]["window"][0].as_f64()?, r["scene"]["indenter"]["window"][1].as_f64()?]));
+        let frictional = run.as_ref().is_some_and(|r| r["scene"]["indenter"]["friction"].as_f64().is_some_and(|mu| mu > 0.0));
+        window
+            .and_then(|w| remap_contact_window(&ctx.sim.borrow().disc, &values, w, frictional))
+            .ok_or_else(|| format!("its checkpoint holds {} values, this scene needs {n}: the state must come from a run on the same mesh", values.len()))
+    });
+    ctx.agreement.check(read.as_ref().map(|_| ()).map_err(|e| Shared::error(2, format!("{flag} {}: {e}", dir.display()))), 0)?;
+    let Ok(values) = read else { unreachable!("the ranks agreed that none failed") };
+    ctx.load_solution(&values)
+}
+
+/// Values in this discretization's node order from a checkpoint of the
+/// same mesh whose contact window was `window` (and with tangential
+/// multipliers if `frictional`): nodes' own unknowns as they are, the
+/// multipliers where both windows have them, zero (out of contact) where
+/// only this one does. None if the counts do not fit.
+fn remap_contact_window(disc: &crate::assembly::Discretization, values: &[f64], window: [f64; 2], frictional: bool) -> Option<Vec<f64>> {
+    let (dofs, mesh) = (&disc.dofs, &disc.mesh);
+    if dofs.indenter.is_some() || dofs.drain_dof.iter().any(|&g| g != NONE) {
+        // force control and a sealed contact store more per node: the
+        // windows must then match as they are
+        return None;
+    }
+    let (_, nj) = mesh.node_grid();
+    let mut out = Vec::with_capacity(values.len());
+    let mut at = 0;
+    for (n, d) in dofs.node_dofs.iter().enumerate() {
+        let own = d.iter().filter(|&&g| g != NONE).count();
+        out.extend_from_slice(values.get(at..at + own)?);
+        at += own;
+        let (i, j) = mesh.node_ij(n);
+        let had = if j == nj - 1 && mesh.xn[i] >= window[0] && mesh.xn[i] <= window[1] { 1 + frictional as usize } else { 0 };
+        let source = values.get(at..at + had)?;
+        at += had;
+        for (k, g) in [dofs.contact_dof[n], dofs.contact_dof_t[n]].into_iter().enumerate() {
+            if g != NONE {
+                out.push(source.get(k).copied().unwrap_or(0.0));
+            }
+        }
+    }
+    out.extend(values.get(at..)?.iter().take(dofs.plate.is_some() as usize));
+    (at + dofs.plate.is_some() as usize == values.len() && out.len() == checkpoint_len(dofs)).then_some(out)
+}
+
+fn checkpoint_len(dofs: &crate::dofs::DofMap) -> usize {
+    crate::checkpoint::node_order(dofs).len()
+}
+
