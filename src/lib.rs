@@ -49,4 +49,5 @@ pub mod scene;
 pub mod solver;
 pub mod study;
 pub mod sweep;
+pub mod transfer;
 pub mod verification;

@@ -15,10 +15,10 @@
 //! scene depends on the mesh (it counts the elements a file asks for), and
 //! the mesh depends on nothing else of the crate.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The finite element pair: displacement and pressure spaces.
-#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ElementPair {
     /// Taylor-Hood: biquadratic displacement, bilinear pressure (inf-sup stable).
@@ -37,8 +37,9 @@ impl ElementPair {
     }
 }
 
-/// The `[mesh]` section of a scene, validated (`crate::scene`).
-#[derive(Debug, Clone, Serialize)]
+/// The `[mesh]` section of a scene, validated (`crate::scene`); run.json
+/// holds it, and `run --guess` reads it back to rebuild another run's mesh.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MeshSpec {
     /// [x_min, x_max], m
     pub x: [f64; 2],
@@ -63,6 +64,13 @@ pub struct MeshSpec {
     /// (`band_ramp_length`; the scene checks both).
     pub refine_x: Vec<[f64; 2]>,
     pub refine_h: Option<f64>,
+    /// A steady scene places the bands itself: after a first solve, bands
+    /// of `refine_h` columns around each computed edge of the contact, and
+    /// again until the edges stay inside them (`driver::edge_bands`).
+    /// `refine_x` is then empty in the scene, and the bands of the mesh
+    /// solved on.
+    #[serde(default)]
+    pub refine_edges: bool,
 }
 
 /// The four sides, in the order used everywhere: left, right, bottom, top.
@@ -463,6 +471,7 @@ mod tests {
             surface_h: Some(0.01 / 16.0),
             refine_x: Vec::new(),
             refine_h: None,
+            refine_edges: false,
         };
         let y = vertical_axis(&spec);
         let h: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
@@ -492,6 +501,7 @@ mod tests {
             surface_h: None,
             refine_x: vec![[-0.05, -0.04], [0.03, 0.035]],
             refine_h: Some(0.001),
+            refine_edges: false,
         };
         let x = horizontal_axis(&spec);
         assert!(x.windows(2).all(|w| w[1] > w[0]), "increasing");
@@ -523,6 +533,7 @@ mod tests {
             surface_h: None,
             refine_x: Vec::new(),
             refine_h: None,
+            refine_edges: false,
         };
         let m = Mesh::new(&spec);
         let mut nodes = Vec::new();

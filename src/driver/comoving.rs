@@ -32,15 +32,16 @@ use std::rc::Rc;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 
-use super::measures::StepInfo;
+use super::measures::{Measures, StepInfo};
 use super::outputs::{Outputs, Position};
 use super::frame::frame;
+use super::edge_bands::{self, edges_outside_bands};
 use super::initial_state::start_from;
 use super::steady::Steady;
 use super::{finish, End, Error, Forces, RunContext, RunOptions, RunSummary};
 use crate::assembly::{Frame, Simulation};
 use crate::collective::{Agreement, Shared};
-use crate::petsc::{self, NonlinearSolver, SolveReport, Vector};
+use crate::petsc::{self, NonlinearSolver, Scatter, SolveReport, Vector};
 use crate::scene::Scene;
 
 /// Depth fractions of the fallback continuation.
@@ -98,10 +99,20 @@ fn solve(snes: &mut NonlinearSolver, sim: &Rc<RefCell<Simulation>>, u: &mut Vect
     Ok((last, DEPTH_RAMP.len()))
 }
 
+/// A converged steady solve, before anything of it is written.
+struct Solved {
+    report: SolveReport,
+    depth_steps: usize,
+    /// The state's measures (the contact's, with its profile on rank 0).
+    measures: Measures,
+}
+
 /// `porocontact run` of a steady scene: the transient run's set-up and
 /// outputs around one nonlinear solve (one history row, one field step in
 /// the indenter's frame, one contact profile, run.json with the steady
-/// state, and the solution as a checkpoint).
+/// state, and the solution as a checkpoint). With `mesh.refine_edges` the
+/// solve is repeated on meshes with bands at the contact's edges
+/// ([`refine_edges`]), and only the last mesh's state is written.
 pub fn run(
     scene: &Scene,
     out: &std::path::Path,
@@ -110,52 +121,187 @@ pub fn run(
     options: &RunOptions,
     agreement: Rc<Agreement>,
 ) -> Result<RunSummary, Error> {
+    if scene.mesh.refine_edges {
+        return refine_edges(scene, out, world, petsc_version, options, agreement);
+    }
     let frame = frame(scene).expect("a steady scene has an indenter and [steady]");
-    let Frame::Comoving { vx, time, .. } = frame else { unreachable!("the comoving frame") };
     let mut ctx = RunContext::in_frame(scene, out, world, agreement, frame)?;
     let mut outputs = Outputs::new(&ctx, petsc_version, None)?;
-    let mut steady = Steady::new(scene, None);
     if let Some(dir) = options.guess {
         start_from(&mut ctx, dir, "--guess")?;
     }
-    let end = (|| -> Result<(End, Forces), Error> {
+    let end = (|| -> Result<(End, Forces, serde_json::Value), Error> {
         outputs.announce(&mut ctx, None)?;
-        let mut snes = NonlinearSolver::new(petsc::comm_world(), ctx.sim.clone(), &ctx.residual, &ctx.jac)?;
-        ctx.agreement.check(snes.set_from_options().map_err(|e| Shared::error(1, e.to_string())), 0)?;
-        let solved = solve(&mut snes, &ctx.sim, &mut ctx.u, world);
-        let (report, depth_steps) = ctx.agreement.check(solved.as_ref().map(|_| ()).map_err(|e| Shared::error(1, e.to_string())), 0).and(solved)?;
-        let info = StepInfo {
-            step: 1,
-            time,
-            dt: 0.0,
-            newton_iterations: report.iterations,
-            linear_iterations: report.linear_iterations,
-            wall_seconds: ctx.start.elapsed().as_secs_f64(),
-        };
-        let measures = outputs.record(&mut ctx, info, true)?;
-        let contact = measures.contact.as_ref().expect("a steady scene has an indenter");
-        let reversals = slip_reversals(&contact.profile);
-        steady.state = Some(steady_state(scene, vx, &report, depth_steps, contact, reversals, options.guess));
-        if ctx.rank == 0 && reversals > 0 {
-            eprintln!("porocontact: the slip of {reversals} contact node(s) runs against the sliding: the steady friction law assumes one slip direction");
+        let solved = solve_steady(&mut ctx, world)?;
+        write_steady(&mut ctx, &mut outputs, solved, options, None)
+    })();
+    conclude(&ctx, &outputs, end, options)
+}
+
+/// The steady solve with bands at the contact's edges (`edge_bands`): a
+/// first solve on the scene's mesh, then solves on meshes with bands
+/// around the edges, each from the last solution carried onto its mesh,
+/// until both edges lie inside their bands (or `MAX_BANDED_PASSES`, with
+/// the warning of edges outside). Nothing is written before the last.
+fn refine_edges(
+    scene: &Scene,
+    out: &std::path::Path,
+    world: &SimpleCommunicator,
+    petsc_version: &str,
+    options: &RunOptions,
+    agreement: Rc<Agreement>,
+) -> Result<RunSummary, Error> {
+    let frame = frame(scene).expect("a steady scene has an indenter and [steady]");
+    let mut current = scene.clone();
+    let mut prior: Option<(Scene, Vec<f64>)> = None;
+    let mut passes = Vec::new();
+    let start = std::time::Instant::now();
+    for pass in 0..=edge_bands::MAX_BANDED_PASSES {
+        let mut ctx = RunContext::in_frame(&current, out, world, agreement.clone(), frame)?;
+        // the run's time is every pass's
+        ctx.start = start;
+        match &prior {
+            Some((mesh_scene, values)) => load_transferred(&mut ctx, mesh_scene, values)?,
+            None => {
+                if let Some(dir) = options.guess {
+                    start_from(&mut ctx, dir, "--guess")?;
+                }
+            }
         }
-        let outside = edges_outside_bands(&contact.profile, &scene.mesh.refine_x);
-        if let (Some(state), false) = (steady.state.as_mut(), scene.mesh.refine_x.is_empty()) {
-            state["edges_outside_bands"] = serde_json::json!(outside);
+        let solved = solve_steady(&mut ctx, world)?;
+        let contact = solved.measures.contact.as_ref().expect("a steady scene has an indenter");
+        let gaps = agree_on_gaps(world, if ctx.rank == 0 { edge_bands::edge_gaps(&contact.profile) } else { [None, None] });
+        let bands = current.mesh.refine_x.clone();
+        passes.push(serde_json::json!({
+            "bands": bands,
+            "unknowns": ctx.counts.total,
+            "F_s": contact.shear_force,
+            "F_n": contact.normal_force,
+            "a_left": contact.a_left,
+            "a_right": contact.a_right,
+            "snes_iterations": solved.report.iterations,
+            "wall_seconds": ctx.start.elapsed().as_secs_f64(),
+        }));
+        let inside = !bands.is_empty() && ctx.rank == 0 && edges_outside_bands(&contact.profile, &bands).is_empty();
+        let mut done = [u8::from(inside)];
+        world.process_at_rank(0).broadcast_into(&mut done[..]);
+        if !bands.is_empty() && (done[0] == 1 || pass == edge_bands::MAX_BANDED_PASSES) {
+            let mut outputs = Outputs::new(&ctx, petsc_version, None)?;
+            let report = serde_json::json!({ "margin_h_min": edge_bands::EDGE_MARGIN, "refine_h": current.mesh.refine_h, "bands": bands, "passes": passes });
+            let end = (|| -> Result<(End, Forces, serde_json::Value), Error> {
+                outputs.announce(&mut ctx, None)?;
+                write_steady(&mut ctx, &mut outputs, solved, options, Some(report))
+            })();
+            return conclude(&ctx, &outputs, end, options);
         }
-        if ctx.rank == 0 && !outside.is_empty() {
-            let which = if outside.len() == 2 { "left and right edges lie".to_string() } else { format!("{} edge lies", outside[0]) };
+        let placed = edge_bands::place(&bands, gaps, &current.mesh).map_err(|e| Shared::error(2, format!("mesh.refine_edges: {e}")));
+        let next = ctx.agreement.check(placed.as_ref().map(|_| ()).map_err(|e| Shared::error(2, e.to_string())), 0).and(placed)?;
+        if ctx.rank == 0 {
             eprintln!(
-                "porocontact: the contact's {which} outside the bands of mesh.refine_x {:?} (m): move the bands there, or the last node in contact jumps from mesh to mesh (F_s scatters by up to 1 % at fast sliding)",
-                scene.mesh.refine_x
+                "porocontact: mesh.refine_edges: pass {}: F_s = {:.6e} N/m, edges at x = [{:.4e}, {:.4e}] m; solving again with bands {:?} (m)",
+                pass + 1, contact.shear_force, -contact.a_left, contact.a_right, next
             );
         }
-        let position = Position { stage: 0, stage_steps: 1, targets: Vec::new(), previous_time: None, last_dt: None, previous: None };
-        outputs.checkpoint(&mut ctx, &info, position, &steady, Ok(()))?;
-        Ok((End::Completed, Forces { normal: contact.normal_force, shear: contact.shear_force }))
-    })();
-    let forces = end.as_ref().ok().map(|e| e.1);
-    finish(&ctx, &outputs, (1, time), &steady, end.map(|e| e.0), options).map(|(steps, wall_seconds)| RunSummary {
+        let values = Scatter::new(&ctx.u, &ctx.node_order)?.gather(&ctx.u)?.to_vec();
+        drop(ctx);
+        prior = Some((current.clone(), values));
+        current.mesh.refine_x = next;
+    }
+    unreachable!("the last pass writes its state")
+}
+
+/// The edge gaps found on rank 0 (where the profile is whole), on every rank.
+fn agree_on_gaps(world: &SimpleCommunicator, gaps: [Option<[f64; 2]>; 2]) -> [Option<[f64; 2]>; 2] {
+    let mut flat: Vec<f64> = gaps.iter().flat_map(|g| g.unwrap_or([f64::NAN; 2])).collect();
+    world.process_at_rank(0).broadcast_into(&mut flat[..]);
+    let side = |k: usize| (!flat[2 * k].is_nan()).then(|| [flat[2 * k], flat[2 * k + 1]]);
+    [side(0), side(1)]
+}
+
+/// Newton's guess on `ctx`'s mesh from `values`, a solution on the mesh of
+/// `mesh_scene` (the same scene on another mesh), in its node order.
+fn load_transferred(ctx: &mut RunContext, mesh_scene: &Scene, values: &[f64]) -> Result<(), Error> {
+    let old_scene = super::frame::comoving_scene(mesh_scene);
+    let old_mesh = crate::mesh::Mesh::new(&old_scene.mesh);
+    let old_dofs = crate::dofs::DofMap::new(&old_scene, &old_mesh, 0, 1);
+    let carried = {
+        let sim = ctx.sim.borrow();
+        crate::transfer::transfer(&old_mesh, &old_dofs, values, &sim.disc.mesh, &sim.disc.dofs)
+    };
+    ctx.load_solution(&carried)
+}
+
+/// The steady solve on `ctx`'s mesh from the guess in `ctx.u`, measured
+/// (collective; every rank agrees on a failure).
+fn solve_steady(ctx: &mut RunContext, world: &SimpleCommunicator) -> Result<Solved, Error> {
+    let Some(Frame::Comoving { time, .. }) = frame(ctx.scene) else { unreachable!("a steady scene") };
+    let mut snes = NonlinearSolver::new(petsc::comm_world(), ctx.sim.clone(), &ctx.residual, &ctx.jac)?;
+    ctx.agreement.check(snes.set_from_options().map_err(|e| Shared::error(1, e.to_string())), 0)?;
+    let solved = solve(&mut snes, &ctx.sim, &mut ctx.u, world);
+    let (report, depth_steps) = ctx.agreement.check(solved.as_ref().map(|_| ()).map_err(|e| Shared::error(1, e.to_string())), 0).and(solved)?;
+    let info = StepInfo {
+        step: 1,
+        time,
+        dt: 0.0,
+        newton_iterations: report.iterations,
+        linear_iterations: report.linear_iterations,
+        wall_seconds: ctx.start.elapsed().as_secs_f64(),
+    };
+    let measures = Measures::measure(&mut ctx.sim.borrow_mut(), &ctx.u, info, None, world)?;
+    Ok(Solved { report, depth_steps, measures })
+}
+
+/// Write a steady solve's state: its history row, profile and fields,
+/// run.json's steady state (with the edge refinement's `report`, if any)
+/// and the checkpoint.
+fn write_steady(ctx: &mut RunContext, outputs: &mut Outputs, solved: Solved, options: &RunOptions, report: Option<serde_json::Value>) -> Result<(End, Forces, serde_json::Value), Error> {
+    let scene = ctx.scene;
+    let Some(Frame::Comoving { vx, .. }) = frame(scene) else { unreachable!("a steady scene") };
+    let Solved { report: solve_report, depth_steps, measures } = solved;
+    let index = outputs.write(ctx, &measures, true, Ok(()))?;
+    ctx.agreement.check(index, 0)?;
+    let contact = measures.contact.as_ref().expect("a steady scene has an indenter");
+    let reversals = slip_reversals(&contact.profile);
+    let mut state = steady_state(scene, vx, &solve_report, depth_steps, contact, reversals, options.guess);
+    if ctx.rank == 0 && reversals > 0 {
+        eprintln!("porocontact: the slip of {reversals} contact node(s) runs against the sliding: the steady friction law assumes one slip direction");
+    }
+    let outside = edges_outside_bands(&contact.profile, &scene.mesh.refine_x);
+    if !scene.mesh.refine_x.is_empty() {
+        state["edges_outside_bands"] = serde_json::json!(outside);
+    }
+    if let Some(report) = report {
+        state["edge_refinement"] = report;
+    }
+    if ctx.rank == 0 && !outside.is_empty() {
+        let which = if outside.len() == 2 { "left and right edges lie".to_string() } else { format!("{} edge lies", outside[0]) };
+        let advice = if scene.mesh.refine_edges {
+            format!("after {} solves on banded meshes (mesh.refine_edges): the edge keeps moving; a smaller refine_h or h_min settles it", edge_bands::MAX_BANDED_PASSES)
+        } else {
+            "move the bands there, or set mesh.refine_edges = true".to_string()
+        };
+        eprintln!(
+            "porocontact: the contact's {which} outside the bands of mesh.refine_x {:?} (m) {advice}; otherwise the last node in contact jumps from mesh to mesh (F_s scatters by up to 1 % at fast sliding)",
+            scene.mesh.refine_x
+        );
+    }
+    let mut steady = Steady::new(scene, None);
+    steady.state = Some(state.clone());
+    let position = Position { stage: 0, stage_steps: 1, targets: Vec::new(), previous_time: None, last_dt: None, previous: None };
+    outputs.checkpoint(ctx, &measures.step, position, &steady, Ok(()))?;
+    Ok((End::Completed, Forces { normal: contact.normal_force, shear: contact.shear_force }, state))
+}
+
+/// `finish` of a steady run: run.json's status and steady state.
+fn conclude(ctx: &RunContext, outputs: &Outputs, end: Result<(End, Forces, serde_json::Value), Error>, options: &RunOptions) -> Result<RunSummary, Error> {
+    let Some(Frame::Comoving { time, .. }) = frame(ctx.scene) else { unreachable!("a steady scene") };
+    let (forces, state) = match &end {
+        Ok((_, f, s)) => (Some(*f), Some(s.clone())),
+        Err(_) => (None, None),
+    };
+    let mut steady = Steady::new(ctx.scene, None);
+    steady.state = state;
+    finish(ctx, outputs, (1, time), &steady, end.map(|e| e.0), options).map(|(steps, wall_seconds)| RunSummary {
         steps,
         wall_seconds,
         last_forces: None,
@@ -230,65 +376,3 @@ fn slip_reversals(profile: &str) -> usize {
         .count()
 }
 
-/// The contact's edges (`left`, `right`) that do not lie inside a band of
-/// `bands`: an edge lies between its side's outermost node in contact and
-/// the next node out, in reference coordinates (the profile's x_ref), and
-/// that whole interval must be inside one band. Empty without bands.
-fn edges_outside_bands(profile: &str, bands: &[[f64; 2]]) -> Vec<&'static str> {
-    if bands.is_empty() {
-        return Vec::new();
-    }
-    // (x_ref, active) along the surface
-    let mut pts: Vec<(f64, bool)> = profile
-        .lines()
-        .skip(1)
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            Some((f.get(9)?.parse().ok()?, *f.get(6)? == "1"))
-        })
-        .collect();
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (Some(first), Some(last)) = (pts.iter().position(|p| p.1), pts.iter().rposition(|p| p.1)) else { return Vec::new() };
-    // the profile's x_ref is printed to 12 digits: a node on a band's end
-    // may read a few 1e-15 m outside it
-    let inside = |lo: f64, hi: f64| bands.iter().any(|b| {
-        let tol = 1e-9 * (b[1] - b[0]);
-        b[0] - tol <= lo && hi <= b[1] + tol
-    });
-    // a contact that reaches the profile's end has no edge node pair there
-    let left = (first > 0).then(|| (pts[first - 1].0, pts[first].0));
-    let right = (last + 1 < pts.len()).then(|| (pts[last].0, pts[last + 1].0));
-    [("left", left), ("right", right)].into_iter().filter(|(_, edge)| !edge.is_some_and(|(lo, hi)| inside(lo, hi))).map(|(side, _)| side).collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::edges_outside_bands;
-
-    /// A profile of surface nodes at x_ref = -4..4 (mm as m), in contact
-    /// for |x| <= 2.
-    fn profile() -> String {
-        let mut s = String::from("x,y,theta,lambda_n,contact_pressure,gap,active,shear_traction,stick,x_ref,force_x,force_y\n");
-        for k in -4..=4 {
-            let x = k as f64;
-            s += &format!("{x},0,0,0,0,0,{},0,0,{x},0,0\n", u8::from(x.abs() <= 2.0));
-        }
-        s
-    }
-
-    #[test]
-    fn an_edge_is_inside_a_band_only_with_the_node_gap_beyond_it() {
-        let p = profile();
-        assert!(edges_outside_bands(&p, &[]).is_empty(), "no bands, nothing to check");
-        assert!(edges_outside_bands(&p, &[[-3.5, -1.5], [1.5, 3.5]]).is_empty());
-        // the left edge lies in [-3, -2]: a band ending at -2.5 misses it
-        assert_eq!(edges_outside_bands(&p, &[[-3.5, -2.5], [1.5, 3.5]]), ["left"]);
-        assert_eq!(edges_outside_bands(&p, &[[-3.5, -1.5]]), ["right"]);
-        assert_eq!(edges_outside_bands(&p, &[[-1.0, 1.0]]), ["left", "right"]);
-        // a node a rounding error outside a band's end is on it
-        assert!(edges_outside_bands(&p, &[[-3.0 + 1e-15, -1.5], [1.5, 3.0 - 1e-15]]).is_empty());
-        // a contact up to the profile's last node has no right edge inside
-        let reaching = profile().replace(",0,0,0,0,0,0,0,0,4,0,0", ",0,0,0,0,0,1,0,0,4,0,0");
-        assert_eq!(edges_outside_bands(&reaching, &[[-3.5, -1.5], [1.5, 4.5]]), ["right"]);
-    }
-}

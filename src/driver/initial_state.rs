@@ -6,19 +6,26 @@
 use super::{Error, RunContext};
 use crate::collective::Shared;
 use crate::dofs::NONE;
+use crate::mesh::{Mesh, MeshSpec};
 
 /// Load the solution of the run in `dir` (its checkpoint, node by node: any
-/// number of ranks) as Newton's initial guess. Refused (exit code 2) when
-/// there is none or it belongs to another mesh.
+/// number of ranks) as Newton's initial guess, interpolated when it was
+/// solved on another mesh (run.json says which). Refused (exit code 2)
+/// when there is none or it does not fit this scene's unknowns.
 pub fn start_from(ctx: &mut RunContext, dir: &std::path::Path, flag: &str) -> Result<(), Error> {
     let path = crate::checkpoint::path(dir);
     // a steady run's state (in the indenter's frame, like this one's)
     let run = std::fs::read_to_string(dir.join("run.json")).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
     let steady = run.as_ref().is_some_and(|r| r["steady_state"]["method"] == "comoving");
+    // the mesh it was solved on (run.json's resolved scene)
+    let mesh_spec = run.as_ref().and_then(|r| serde_json::from_value::<MeshSpec>(r["scene"]["mesh"].clone()).ok());
     let read = crate::checkpoint::read(&path).and_then(|(_, values)| {
         let n = ctx.node_order.len();
         if !steady {
             return Err("is not a steady run (run.json has no comoving steady_state): a transient state is in the laboratory's frame".into());
+        }
+        if let Some(spec) = mesh_spec.as_ref().filter(|spec| !same_mesh(&ctx.sim.borrow().disc.mesh, spec)) {
+            return carried(ctx, spec, &values);
         }
         if values.len() == n {
             return Ok(values);
@@ -34,6 +41,31 @@ pub fn start_from(ctx: &mut RunContext, dir: &std::path::Path, flag: &str) -> Re
     ctx.agreement.check(read.as_ref().map(|_| ()).map_err(|e| Shared::error(2, format!("{flag} {}: {e}", dir.display()))), 0)?;
     let Ok(values) = read else { unreachable!("the ranks agreed that none failed") };
     ctx.load_solution(&values)
+}
+
+/// True if `spec` builds `mesh` (the same edges, the same elements).
+fn same_mesh(mesh: &Mesh, spec: &MeshSpec) -> bool {
+    let other = Mesh::new(spec);
+    other.order == mesh.order && other.xe == mesh.xe && other.ye == mesh.ye
+}
+
+/// Values in this discretization's node order from a solution on the mesh
+/// of `spec` (this scene otherwise), interpolated (`crate::transfer`): the
+/// steady solve's edge bands differ from velocity to velocity, and a sweep
+/// chains its velocities. None if the values do not fit that mesh.
+fn carried(ctx: &RunContext, spec: &MeshSpec, values: &[f64]) -> Result<Vec<f64>, String> {
+    let sim = ctx.sim.borrow();
+    let mut scene = sim.disc.scene.clone();
+    scene.mesh = spec.clone();
+    let mesh = Mesh::new(spec);
+    let dofs = crate::dofs::DofMap::new(&scene, &mesh, 0, 1);
+    if crate::checkpoint::node_order(&dofs).len() != values.len() {
+        return Err(format!(
+            "its checkpoint holds {} values, which do not fit its own mesh with this scene's unknowns: the state must come from a run of the same scene on any mesh",
+            values.len()
+        ));
+    }
+    Ok(crate::transfer::transfer(&mesh, &dofs, values, &sim.disc.mesh, &sim.disc.dofs))
 }
 
 /// Values in this discretization's node order from a checkpoint of the

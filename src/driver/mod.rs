@@ -33,6 +33,7 @@ use crate::petsc;
 use crate::scene::Scene;
 
 pub mod comoving;
+pub mod edge_bands;
 pub mod frame;
 pub mod hooks;
 pub mod initial_state;

@@ -82,6 +82,7 @@ pub struct Mesh {
     pub surface_h: Option<N>,
     pub refine_x: Option<Spanned<Vec<Pair>>>,
     pub refine_h: Option<N>,
+    pub refine_edges: Option<Spanned<bool>>,
 }
 
 #[derive(Deserialize)]

@@ -19,6 +19,9 @@ impl raw::Scene {
         let mesh = self.mesh.validate(&c)?;
         let boundary = self.boundary.validate(&c, material.has_pressure())?;
         let steady = steady(&c, &self)?;
+        if let (Some(on), None) = (self.mesh.refine_edges.as_ref().filter(|v| *v.get_ref()), &steady) {
+            return c.err("mesh.refine_edges", on.span(), "is for a steady scene ([steady]): it places the bands after a first steady solve; a transient contact moves (give refine_x bands over the edges' range instead)".into());
+        }
         let stages = match (&self.time, &steady) {
             (Some(time), None) => time.validate(&c)?,
             (None, None) => return Err(SceneError { key: "time.stage".into(), message: "at least one [[time.stage]] is required (or a [steady] section for steady sliding)".into(), line: None }),
@@ -117,6 +120,18 @@ impl raw::Material {
 }
 
 impl raw::Mesh {
+    /// `refine_edges = true`: the bands are the solver's, their columns'
+    /// width `refine_h` the scene's (in (0, h_min]).
+    fn edge_refinement(&self, c: &Checker, span: std::ops::Range<usize>, h_min: f64) -> Result<f64, SceneError> {
+        if let Some(b) = &self.refine_x {
+            return c.err("mesh.refine_x", b.span(), "is not for mesh.refine_edges = true, which places the bands at the computed edges itself: give one of the two".into());
+        }
+        let Some(size) = &self.refine_h else {
+            return c.err("mesh.refine_edges", span, "needs mesh.refine_h, the columns' width in the bands it places at the contact's edges (m)".into());
+        };
+        c.number("mesh.refine_h", size, |s| s > 0.0 && s <= h_min, &format!("in (0, h_min = {}] m (the columns' width in the bands)", show(h_min)))
+    }
+
     fn validate(&self, c: &Checker) -> Result<MeshSpec, SceneError> {
         let x = c.interval("mesh.x", &self.x, "m")?;
         let y = c.interval("mesh.y", &self.y, "m")?;
@@ -162,8 +177,12 @@ impl raw::Mesh {
                 Some(c.number("mesh.surface_h", v, |s| s > 0.0 && s <= h_min, &format!("in (0, h_min = {}] m (the top row's height)", show(h_min)))?)
             }
         };
-        let (refine_x, refine_h) = self.refinement(c, fine_x, h_min, growth)?;
-        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h, refine_x, refine_h };
+        let refine_edges = self.refine_edges.as_ref().is_some_and(|v| *v.get_ref());
+        let (refine_x, refine_h) = match (&self.refine_edges, refine_edges) {
+            (Some(on), true) => (Vec::new(), Some(self.edge_refinement(c, on.span(), h_min)?)),
+            _ => self.refinement(c, fine_x, h_min, growth)?,
+        };
+        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h, refine_x, refine_h, refine_edges };
         let cells = crate::mesh::cell_count(&spec);
         if cells > 20_000_000 {
             return c.err("mesh.h_min", self.h_min.span(), format!("gives {cells} elements: at most 20000000 are allowed"));
