@@ -156,6 +156,14 @@ fn refine_edges(
     let mut prior: Option<(Scene, Vec<f64>)> = None;
     let mut passes = Vec::new();
     let start = std::time::Instant::now();
+    // a guess solved with bands on this mesh (the last velocity of a
+    // sweep's curve) lends them to the first solve: the edges move little
+    // between neighbouring velocities, and one solve on that mesh, if its
+    // edges stay inside, replaces the solve without bands and the one with
+    let mut lent = options.guess.and_then(|dir| super::initial_state::guess_bands(dir, &scene.mesh));
+    if let Some(bands) = &lent {
+        current.mesh.refine_x = bands.clone();
+    }
     for pass in 0..=edge_bands::MAX_BANDED_PASSES {
         let mut ctx = RunContext::in_frame(&current, out, world, agreement.clone(), frame)?;
         // the run's time is every pass's
@@ -194,7 +202,9 @@ fn refine_edges(
             })();
             return conclude(&ctx, &outputs, end, options);
         }
-        let placed = edge_bands::place(&bands, gaps, &current.mesh).map_err(|e| Shared::error(2, format!("mesh.refine_edges: {e}")));
+        // bands of this run's own edges grow; lent ones are replaced
+        let kept = if lent.take().is_some() { Vec::new() } else { bands };
+        let placed = edge_bands::place(&kept, gaps, &current.mesh).map_err(|e| Shared::error(2, format!("mesh.refine_edges: {e}")));
         let next = ctx.agreement.check(placed.as_ref().map(|_| ()).map_err(|e| Shared::error(2, e.to_string())), 0).and(placed)?;
         if ctx.rank == 0 {
             eprintln!(

@@ -43,6 +43,16 @@ pub fn start_from(ctx: &mut RunContext, dir: &std::path::Path, flag: &str) -> Re
     ctx.load_solution(&values)
 }
 
+/// The edge bands of the steady run in `dir` (`mesh.refine_edges`), if
+/// its mesh is `spec` but for them; None otherwise.
+pub fn guess_bands(dir: &std::path::Path, spec: &MeshSpec) -> Option<Vec<[f64; 2]>> {
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).ok()?).ok()?;
+    let other: MeshSpec = serde_json::from_value(run["scene"]["mesh"].clone()).ok()?;
+    let bands = other.refine_x.clone();
+    let without_bands = |m: &MeshSpec| serde_json::to_value(MeshSpec { refine_x: Vec::new(), ..m.clone() }).ok();
+    (!bands.is_empty() && other.refine_edges && without_bands(&other)? == without_bands(spec)?).then_some(bands)
+}
+
 /// True if `spec` builds `mesh` (the same edges, the same elements).
 fn same_mesh(mesh: &Mesh, spec: &MeshSpec) -> bool {
     let other = Mesh::new(spec);

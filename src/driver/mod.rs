@@ -280,7 +280,7 @@ pub(crate) fn finish(ctx: &RunContext, outputs: &Outputs, last: (usize, f64), st
         Ok(End::Completed) => "completed",
     };
     let linear = ctx.linear_solver_report();
-    let written = if rank == 0 { outputs.run_json.write_with(status, step, wall, steady.state.as_ref(), linear.as_ref()) } else { Ok(()) };
+    let written = if rank == 0 { outputs.run_json.write_with(status, step, wall, steady.state.as_ref(), steady.verdict().as_ref(), linear.as_ref()) } else { Ok(()) };
     ctx.agreement.check(written, 0)?;
     Ok((step, wall))
 }

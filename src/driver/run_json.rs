@@ -39,12 +39,12 @@ pub struct RunJson<'a> {
 
 impl RunJson<'_> {
     pub fn write(&self, status: &str, steps: usize, wall: f64) -> Result<(), Error> {
-        self.write_with(status, steps, wall, None, None)
+        self.write_with(status, steps, wall, None, None, None)
     }
 
     /// With the steady state's report and how the contact steps' linear
     /// systems were solved (the last write of a run).
-    pub fn write_with(&self, status: &str, steps: usize, wall: f64, steady: Option<&serde_json::Value>, linear: Option<&serde_json::Value>) -> Result<(), Error> {
+    pub fn write_with(&self, status: &str, steps: usize, wall: f64, steady: Option<&serde_json::Value>, detector: Option<&serde_json::Value>, linear: Option<&serde_json::Value>) -> Result<(), Error> {
         let options: serde_json::Map<String, serde_json::Value> = self
             .options
             .iter()
@@ -62,6 +62,7 @@ impl RunJson<'_> {
             "wall_seconds": wall,
             "peak_memory_mib": peak_memory_mib(),
             "steady_state": steady,
+            "steady_detector": detector,
             "contact_linear_solver": linear,
         });
         write_atomically(&self.path, serde_json::to_string_pretty(&json)?.as_bytes())

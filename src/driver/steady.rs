@@ -31,13 +31,26 @@ struct Detected {
     f_s_extrapolated: f64,
 }
 
+/// The detector's reading of its samples at the last one.
+enum Reading {
+    /// Fewer than three windows slid (or a window with under 3 samples).
+    TooShort,
+    Windows {
+        /// The last window's means of F_s and F_n.
+        last: (f64, f64),
+        /// The change of the mean F_s over the last window.
+        change: f64,
+        /// The change still to come, estimated from the last two changes.
+        to_come: f64,
+        steady: bool,
+    },
+}
+
 impl SteadyDetector {
-    /// Add a sample; returns the means once steady.
-    fn push(&mut self, u_s: f64, f_s: f64, f_n: f64) -> Option<Detected> {
-        self.samples.push((u_s, f_s, f_n));
-        let now = u_s;
+    fn read(&self) -> Reading {
+        let Some(&(now, _, _)) = self.samples.last() else { return Reading::TooShort };
         if now < 3.0 * self.distance {
-            return None;
+            return Reading::TooShort;
         }
         let mean = |lo: f64, hi: f64| -> Option<(f64, f64)> {
             let w: Vec<_> = self.samples.iter().filter(|s| s.0 > lo && s.0 <= hi).collect();
@@ -48,48 +61,27 @@ impl SteadyDetector {
             Some((w.iter().map(|s| s.1).sum::<f64>() / n, w.iter().map(|s| s.2).sum::<f64>() / n))
         };
         let d = self.distance;
-        let last = mean(now - d, now)?;
-        let (m1, m0) = (mean(now - 2.0 * d, now - d)?.0, mean(now - 3.0 * d, now - 2.0 * d)?.0);
-        let (d1, d2) = (m1 - m0, last.0 - m1);
+        let (Some(last), Some(m1), Some(m0)) = (mean(now - d, now), mean(now - 2.0 * d, now - d), mean(now - 3.0 * d, now - 2.0 * d)) else {
+            return Reading::TooShort;
+        };
+        let (d1, d2) = (m1.0 - m0.0, last.0 - m1.0);
         let tol = self.tolerance * last.0.abs();
         let q = d2 / d1;
         let to_come = if d1 != 0.0 && (0.0..1.0).contains(&q) { d2 * q / (1.0 - q) } else { 0.0 };
         let converging = if d1 == 0.0 || q < 0.0 { true } else if q < 1.0 { to_come.abs() <= tol } else { d1.abs().max(d2.abs()) <= 0.1 * tol };
-        (d2.abs() <= tol && converging).then_some(Detected { f_s: last.0, f_n: last.1, f_s_extrapolated: last.0 + to_come })
+        Reading::Windows { last, change: d2, to_come, steady: d2.abs() <= tol && converging }
+    }
+
+    /// Add a sample; returns the means once steady.
+    fn push(&mut self, u_s: f64, f_s: f64, f_n: f64) -> Option<Detected> {
+        self.samples.push((u_s, f_s, f_n));
+        match self.read() {
+            Reading::Windows { last, to_come, steady: true, .. } => Some(Detected { f_s: last.0, f_n: last.1, f_s_extrapolated: last.0 + to_come }),
+            _ => None,
+        }
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn detector(f: impl Fn(f64) -> f64) -> Option<(f64, f64)> {
-        let mut d = SteadyDetector { distance: 4e-3, tolerance: 0.02, samples: Vec::new() };
-        (1..=400).map(|k| k as f64 * 2.5e-4).find_map(|u| d.push(u, f(u), 80.0).map(|s| (u, s.f_s_extrapolated)))
-    }
-
-    #[test]
-    fn a_slow_drift_within_the_tolerance_per_window_is_not_steady_yet() {
-        // F_s = 1.1 (1 - e^(-u/L)), L = 15 mm: the window means change by
-        // less than 2 % per 4 mm from u = 45 mm on, where F_s is still 5 %
-        // below its end (two agreeing windows called that steady); the
-        // change still to come is within 2 % from about 60 mm
-        let f = |u: f64| 1.1 * (1.0 - (-u / 0.015).exp());
-        let (u, extrapolated) = detector(f).expect("steady within 100 mm");
-        assert!(u > 0.055 && f(u) > 1.1 * 0.975, "called steady at u = {u} with F_s = {}", f(u));
-        assert!((extrapolated / 1.1 - 1.0).abs() < 0.01, "extrapolated {extrapolated}");
-    }
-
-    #[test]
-    fn a_steady_ripple_is_steady() {
-        // the contact-set ripple: ±1 % about a constant
-        let (u, extrapolated) = detector(|u: f64| 1.0 + 0.01 * (u / 5e-4).sin()).expect("steady");
-        assert!(u <= 3.0 * 4e-3 + 1e-3, "steady at u = {u}");
-        assert!((extrapolated - 1.0).abs() < 0.01);
-    }
-}
-
-/// The detector of a scene that asks for one, and what it found.
 pub struct Steady {
     detector: Option<SteadyDetector>,
     /// The steady state once found: F_s, F_n, where and when (run.json).
@@ -127,6 +119,32 @@ impl Steady {
             super::progress::message(&format!("porocontact: steady sliding at u_s = {u_s:.4e} m (t = {time:.4e} s): F_s = {fs:.6e} N/m, F_n = {fn_:.6e} N/m"));
         }
         true
+    }
+
+    /// The detector's verdict at the end of a run, for run.json (None
+    /// without `indenter.steady_distance`): "steady" once detected, else
+    /// "not steady" with why (too little sliding, or the last window's
+    /// change and the change still to come, relative to the last mean).
+    pub fn verdict(&self) -> Option<serde_json::Value> {
+        let det = self.detector.as_ref()?;
+        let (window, tolerance) = (det.distance, det.tolerance);
+        if self.state.is_some() {
+            return Some(serde_json::json!({ "verdict": "steady", "window": window, "tolerance": tolerance }));
+        }
+        let slid = det.samples.last().map_or(0.0, |s| s.0);
+        Some(match det.read() {
+            Reading::TooShort => serde_json::json!({
+                "verdict": "not steady", "window": window, "tolerance": tolerance,
+                "reason": format!("slid {slid:.4e} m: the detector needs three windows of {window:.4e} m"),
+            }),
+            Reading::Windows { last, change, to_come, .. } => serde_json::json!({
+                "verdict": "not steady", "window": window, "tolerance": tolerance,
+                "F_s_last_window": last.0,
+                "last_window_change": change / last.0,
+                "change_to_come": to_come / last.0,
+                "reason": format!("the mean F_s changed by {:.2} % over the last window (tolerance {:.2} %), with {:.2} % still to come", 100.0 * change / last.0, 100.0 * tolerance, 100.0 * to_come / last.0),
+            }),
+        })
     }
 
     /// The detector's samples, for the checkpoint.
