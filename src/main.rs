@@ -136,8 +136,10 @@ fn say_done(summary: &RunSummary, out: &std::path::Path, ranks: i32) {
     if let Some(f) = summary.last_forces {
         println!("  last step: F_n = {:.6e} N/m, F_s = {:.6e} N/m", f.normal, f.shear);
     }
-    if let Some(f) = summary.steady_forces {
-        println!("  steady sliding: F_s = {:.6e} N/m, F_n = {:.6e} N/m", f.shear, f.normal);
+    match (summary.steady_forces, &summary.steady_how) {
+        (Some(f), Some(how)) => println!("  steady sliding ({how}): F_s = {:.6e} N/m, F_n = {:.6e} N/m", f.shear, f.normal),
+        (None, Some(why)) => println!("  {why}"),
+        _ => {}
     }
     println!("  open {} in ParaView (File > Open), or read it with meshio", out.join("fields.pvd").display());
 }

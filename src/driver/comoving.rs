@@ -316,6 +316,7 @@ fn conclude(ctx: &RunContext, outputs: &Outputs, end: Result<(End, Forces, serde
         wall_seconds,
         last_forces: None,
         steady_forces: forces,
+        steady_how: Some("solved in the indenter's frame".into()),
     })
 }
 

@@ -106,8 +106,13 @@ pub struct RunSummary {
     /// The forces on the indenter at the last step (None without an
     /// indenter, or when this process took no step).
     pub last_forces: Option<Forces>,
-    /// The mean forces of steady sliding, once detected.
+    /// The forces of steady sliding: detected in a transient run, or
+    /// solved for in the indenter's frame.
     pub steady_forces: Option<Forces>,
+    /// How `steady_forces` were found ("detected", "solved in the
+    /// indenter's frame"), or why a transient run's detector found no
+    /// steady state (None without a detector).
+    pub steady_how: Option<String>,
 }
 
 /// How `run` was asked to run.
@@ -200,6 +205,10 @@ pub fn run(
         wall_seconds,
         last_forces,
         steady_forces: steady.state.as_ref().and_then(|s| Some(Forces { normal: s["F_n"].as_f64()?, shear: s["F_s"].as_f64()? })),
+        steady_how: steady.verdict().map(|v| match v["reason"].as_str() {
+            Some(why) => format!("not steady by its detector ({} m windows): {why}", v["window"]),
+            None => format!("detected: the means over the last {} m of sliding agree within {}", v["window"], v["tolerance"]),
+        }),
     })
 }
 
