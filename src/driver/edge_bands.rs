@@ -8,9 +8,9 @@
 //! edge make F_s smooth in the mesh. Where the edges fall is known only
 //! after a solve, so a steady scene with `refine_edges` solves on its mesh
 //! without bands, places a band around each edge (the node gap the edge
-//! lies in, widened by `EDGE_MARGIN` element sizes on either side: the
+//! lies in, widened by `EDGE_MARGIN` element sizes h_min on either side: the
 //! edge moves by a fraction of an element when the mesh around it is
-//! refined), and solves again from the first solution carried onto the new
+//! refined, and by about one between a sweep's neighbouring velocities), and solves again from the first solution carried onto the new
 //! mesh (`crate::transfer`). While an edge falls outside its band, the band
 //! grows to take it in and the scene is solved again, at most
 //! `MAX_BANDED_PASSES` times. Pure functions of the contact profile and
@@ -18,11 +18,13 @@
 
 use crate::mesh::{band_ramp_length, MeshSpec};
 
-/// The margin on each side of an edge's node gap, in units of h_min (the
-/// unbanded mesh's element size, which bounds how far the edge moves when
-/// the columns around it are refined; `VERIFICATION.md`, "automatic edge
-/// bands", has F_s against it).
-pub const EDGE_MARGIN: f64 = 1.0;
+/// The margin on each side of an edge's node gap, in units of h_min.
+/// Refining the columns around an edge moves it by a fraction of h_min,
+/// and between the neighbouring velocities of the Fig. 3 sweep (factors of
+/// 2 to 3.3) the edges move by at most 1.1 h_min (docs/fig3/sweep.csv's
+/// a_left and a_right): with 2, a band lent by the last velocity
+/// (`--guess`) mostly still holds the edge, and one solve does.
+pub const EDGE_MARGIN: f64 = 2.0;
 
 /// Solves on banded meshes after the first; the bands only grow, so this
 /// bounds the passes of an edge that keeps moving out.
@@ -146,11 +148,11 @@ mod tests {
             elements: crate::mesh::ElementPair::Q2Q1,
             fine_x: [-10.0, 10.0],
             fine_y: [-1.0, 0.0],
-            h_min: 0.5,
+            h_min: 0.25,
             growth: 1.3,
             surface_h: None,
             refine_x: Vec::new(),
-            refine_h: Some(0.0625),
+            refine_h: Some(0.03125),
             refine_edges: true,
         }
     }
@@ -167,7 +169,7 @@ mod tests {
         let grown = place(&bands, [Some([-4.0, -3.5]), Some([2.0, 3.0])], &s).unwrap();
         assert_eq!(grown, vec![[-4.0 - m, -2.0 + m], [2.0 - m, 3.0 + m]]);
         // two bands closer than their two ramps become one
-        let ramp = band_ramp_length(0.0625, 0.5, 1.3);
+        let ramp = band_ramp_length(0.03125, 0.25, 1.3);
         let near = place(&[], [Some([-0.6, -0.5]), Some([0.5, 0.6])], &s).unwrap();
         assert!(1.0 - 2.0 * m < 2.0 * ramp, "the case is one of two close bands");
         assert_eq!(near, vec![[-0.6 - m, 0.6 + m]]);
