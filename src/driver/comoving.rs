@@ -141,7 +141,8 @@ pub fn run(
 /// The steady solve with bands at the contact's edges (`edge_bands`): a
 /// first solve on the scene's mesh, then solves on meshes with bands
 /// around the edges, each from the last solution carried onto its mesh,
-/// until both edges lie inside their bands (or `MAX_BANDED_PASSES`, with
+/// until both edges lie inside their bands, `EDGE_CLEARANCE` from their
+/// ends (or `MAX_BANDED_PASSES`, with
 /// the warning of edges outside). Nothing is written before the last.
 fn refine_edges(
     scene: &Scene,
@@ -190,7 +191,8 @@ fn refine_edges(
             "snes_iterations": solved.report.iterations,
             "wall_seconds": ctx.start.elapsed().as_secs_f64(),
         }));
-        let inside = !bands.is_empty() && ctx.rank == 0 && edges_outside_bands(&contact.profile, &bands).is_empty();
+        let clearance = edge_bands::EDGE_CLEARANCE * current.mesh.h_min;
+        let inside = !bands.is_empty() && ctx.rank == 0 && edge_bands::edges_within(&contact.profile, &bands, clearance).is_empty();
         let mut done = [u8::from(inside)];
         world.process_at_rank(0).broadcast_into(&mut done[..]);
         if !bands.is_empty() && (done[0] == 1 || pass == edge_bands::MAX_BANDED_PASSES) {

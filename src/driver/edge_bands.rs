@@ -8,12 +8,14 @@
 //! edge make F_s smooth in the mesh. Where the edges fall is known only
 //! after a solve, so a steady scene with `refine_edges` solves on its mesh
 //! without bands, places a band around each edge (the node gap the edge
-//! lies in, widened by `EDGE_MARGIN` element sizes h_min on either side: the
-//! edge moves by a fraction of an element when the mesh around it is
-//! refined, and by about one between a sweep's neighbouring velocities), and solves again from the first solution carried onto the new
-//! mesh (`crate::transfer`). While an edge falls outside its band, the band
-//! grows to take it in and the scene is solved again, at most
-//! `MAX_BANDED_PASSES` times. Pure functions of the contact profile and
+//! lies in, widened by `EDGE_MARGIN` element sizes h_min on either side:
+//! the edge moves by a fraction of an element when the mesh around it is
+//! refined, and by about one between a sweep's neighbouring velocities),
+//! and solves again from the first solution carried onto the new mesh
+//! (`crate::transfer`). While an edge lies outside its band, or closer
+//! than `EDGE_CLEARANCE` h_min to the band's end, the band grows to take
+//! it in and the scene is solved again, at most `MAX_BANDED_PASSES` times.
+//! Pure functions of the contact profile and
 //! the mesh's numbers; `comoving.rs` runs the passes.
 
 use crate::mesh::{band_ramp_length, MeshSpec};
@@ -25,6 +27,15 @@ use crate::mesh::{band_ramp_length, MeshSpec};
 /// a_left and a_right): with 2, a band lent by the last velocity
 /// (`--guess`) mostly still holds the edge, and one solve does.
 pub const EDGE_MARGIN: f64 = 2.0;
+
+/// How far inside its band an edge's node gap must lie for the band to be
+/// kept, in units of h_min. Fig. 3 on bands lent by the last velocity: an
+/// edge 0.1-0.5 h_min from its band's end left F_s at 100-500 mm/s 0.11 %
+/// from the hand-placed wide bands' value, one placed afresh (2 h_min
+/// either side) 0.002 % (VERIFICATION.md, "Automatic edge bands"). The
+/// refinement moves an edge by a fraction of h_min, so a fresh band keeps
+/// more than this.
+pub const EDGE_CLEARANCE: f64 = 1.0;
 
 /// Solves on banded meshes after the first; the bands only grow, so this
 /// bounds the passes of an edge that keeps moving out.
@@ -62,6 +73,11 @@ pub fn edge_gaps(profile: &str) -> [Option<[f64; 2]>; 2] {
 /// the next node out, in reference coordinates (the profile's x_ref), and
 /// that whole interval must be inside one band. Empty without bands.
 pub fn edges_outside_bands(profile: &str, bands: &[[f64; 2]]) -> Vec<&'static str> {
+    edges_within(profile, bands, 0.0)
+}
+
+/// The edges whose node gap is not `clearance` (m) or more inside a band.
+pub fn edges_within(profile: &str, bands: &[[f64; 2]], clearance: f64) -> Vec<&'static str> {
     if bands.is_empty() {
         return Vec::new();
     }
@@ -69,7 +85,7 @@ pub fn edges_outside_bands(profile: &str, bands: &[[f64; 2]]) -> Vec<&'static st
     // may read a few 1e-15 m outside it
     let inside = |[lo, hi]: [f64; 2]| bands.iter().any(|b| {
         let tol = 1e-9 * (b[1] - b[0]);
-        b[0] - tol <= lo && hi <= b[1] + tol
+        b[0] + clearance - tol <= lo && hi <= b[1] - clearance + tol
     });
     // a contact that reaches the profile's end has no edge node pair there
     let [left, right] = edge_gaps(profile);
@@ -173,6 +189,11 @@ mod tests {
         let near = place(&[], [Some([-0.6, -0.5]), Some([0.5, 0.6])], &s).unwrap();
         assert!(1.0 - 2.0 * m < 2.0 * ramp, "the case is one of two close bands");
         assert_eq!(near, vec![[-0.6 - m, 0.6 + m]]);
+        // an edge kept `clearance` inside its band's ends, or not
+        let wide = [[-3.5, -1.5], [1.5, 3.5]];
+        assert!(edges_within(&p, &wide, 0.4).is_empty());
+        assert_eq!(edges_within(&p, &wide, 0.6), ["left", "right"]);
+        assert_eq!(edges_within(&p, &[[-3.5, -1.5], [1.3, 3.7]], 0.6), ["left"]);
         // an edge near the fine box's side, or beyond the window, is refused
         assert!(place(&[], [Some([-9.9, -9.8]), Some([2.0, 3.0])], &s).unwrap_err().contains("fine_x"));
         assert!(place(&[], [None, Some([2.0, 3.0])], &s).unwrap_err().contains("window"));
