@@ -26,6 +26,12 @@ pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
         "mesh: {} x {} = {} elements ({:?}), {} nodes, smallest element {:.4e} m",
         disc.mesh.nx, disc.mesh.ny, u.elements, scene.mesh.elements, u.nodes, scene.mesh.h_min
     );
+    if scene.mesh.refine_edges {
+        println!(
+            "  edge bands (mesh.refine_edges): placed after the first solve, columns of {:.4e} m about each edge; the banded meshes have more unknowns than these",
+            scene.mesh.refine_h.unwrap_or(f64::NAN)
+        );
+    }
     println!("fields and unknowns:");
     println!("  displacement  {:>10}", u.displacement);
     if scene.material.has_pressure() {
