@@ -71,6 +71,15 @@ pub struct MeshSpec {
     /// solved on.
     #[serde(default)]
     pub refine_edges: bool,
+    /// With `refine_edges`: the bands' margin on either side of an edge's
+    /// node gap, in units of h_min (`driver::edge_bands::EDGE_MARGIN` by
+    /// default).
+    #[serde(default = "default_margin")]
+    pub refine_margin: f64,
+}
+
+fn default_margin() -> f64 {
+    crate::driver::edge_bands::EDGE_MARGIN
 }
 
 /// The four sides, in the order used everywhere: left, right, bottom, top.
@@ -472,6 +481,7 @@ mod tests {
             refine_x: Vec::new(),
             refine_h: None,
             refine_edges: false,
+            refine_margin: 2.0,
         };
         let y = vertical_axis(&spec);
         let h: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
@@ -502,6 +512,7 @@ mod tests {
             refine_x: vec![[-0.05, -0.04], [0.03, 0.035]],
             refine_h: Some(0.001),
             refine_edges: false,
+            refine_margin: 2.0,
         };
         let x = horizontal_axis(&spec);
         assert!(x.windows(2).all(|w| w[1] > w[0]), "increasing");
@@ -534,6 +545,7 @@ mod tests {
             refine_x: Vec::new(),
             refine_h: None,
             refine_edges: false,
+            refine_margin: 2.0,
         };
         let m = Mesh::new(&spec);
         let mut nodes = Vec::new();

@@ -106,12 +106,14 @@ fn a_guess_lends_its_bands_and_the_chain_solves_the_same_problem() {
 }
 
 #[test]
-fn refine_edges_is_refused_on_a_transient_scene_with_refine_x_and_without_refine_h() {
+fn refine_edges_is_refused_on_a_transient_scene_with_refine_x_without_refine_h_and_with_a_bad_margin() {
     let transient = edit(&small_indent_mesh(&config("slide.toml")), "h_min = 2.0e-3", &format!("h_min = 2.0e-3\n{AUTO}"));
     let cases = [
         ("transient", transient, "`mesh.refine_edges`: is for a steady scene"),
         ("with_bands", steady_scene(5e-3, "refine_edges = true\nrefine_h = 2.5e-4\nrefine_x = [[-0.008, -0.004]]"), "`mesh.refine_x`: is not for mesh.refine_edges = true"),
         ("no_size", steady_scene(5e-3, "refine_edges = true"), "`mesh.refine_edges`: needs mesh.refine_h"),
+        ("margin_alone", steady_scene(5e-3, "refine_margin = 3.0"), "`mesh.refine_margin`: is for mesh.refine_edges = true"),
+        ("margin_small", steady_scene(5e-3, &format!("{AUTO}\nrefine_margin = 1.0")), "`mesh.refine_margin`: value 1 is not allowed: must be in (1, 50]"),
     ];
     for (name, scene, message) in cases {
         let dir = workdir(&format!("edges_refused_{name}"));

@@ -197,7 +197,7 @@ fn refine_edges(
         world.process_at_rank(0).broadcast_into(&mut done[..]);
         if !bands.is_empty() && (done[0] == 1 || pass == edge_bands::MAX_BANDED_PASSES) {
             let mut outputs = Outputs::new(&ctx, petsc_version, None)?;
-            let report = serde_json::json!({ "margin_h_min": edge_bands::EDGE_MARGIN, "refine_h": current.mesh.refine_h, "bands": bands, "passes": passes });
+            let report = serde_json::json!({ "margin_h_min": current.mesh.refine_margin, "refine_h": current.mesh.refine_h, "bands": bands, "passes": passes });
             let end = (|| -> Result<(End, Forces, serde_json::Value), Error> {
                 outputs.announce(&mut ctx, None)?;
                 write_steady(&mut ctx, &mut outputs, solved, options, Some(report))

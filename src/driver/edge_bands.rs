@@ -20,7 +20,8 @@
 
 use crate::mesh::{band_ramp_length, MeshSpec};
 
-/// The margin on each side of an edge's node gap, in units of h_min.
+/// The margin on each side of an edge's node gap, in units of h_min, by
+/// default (`mesh.refine_margin`).
 /// Refining the columns around an edge moves it by a fraction of h_min,
 /// and between the neighbouring velocities of the Fig. 3 sweep (factors of
 /// 2 to 3.3) the edges move by at most 1.1 h_min (docs/fig3/sweep.csv's
@@ -93,14 +94,14 @@ pub fn edges_within(profile: &str, bands: &[[f64; 2]], clearance: f64) -> Vec<&'
 }
 
 /// The bands that cover `bands` and each edge gap widened by the margin
-/// (`EDGE_MARGIN` h_min either side): sorted, merged where two would be
+/// (`mesh.refine_margin` h_min either side, `EDGE_MARGIN` by default): sorted, merged where two would be
 /// closer than their columns need to grow back to h_min between them, and
 /// kept that far inside the fine box. Refused when an edge lies too close
 /// to the fine box's side for a band (the message says which).
 pub fn place(bands: &[[f64; 2]], gaps: [Option<[f64; 2]>; 2], mesh: &MeshSpec) -> Result<Vec<[f64; 2]>, String> {
     let refine_h = mesh.refine_h.expect("refine_edges has refine_h");
     let ramp = band_ramp_length(refine_h, mesh.h_min, mesh.growth);
-    let margin = EDGE_MARGIN * mesh.h_min;
+    let margin = mesh.refine_margin * mesh.h_min;
     let (lo, hi) = (mesh.fine_x[0] + ramp, mesh.fine_x[1] - ramp);
     let mut all: Vec<[f64; 2]> = bands.to_vec();
     for (side, gap) in ["left", "right"].into_iter().zip(gaps) {
@@ -170,6 +171,7 @@ mod tests {
             refine_x: Vec::new(),
             refine_h: Some(0.03125),
             refine_edges: true,
+            refine_margin: EDGE_MARGIN,
         }
     }
 

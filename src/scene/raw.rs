@@ -83,6 +83,7 @@ pub struct Mesh {
     pub refine_x: Option<Spanned<Vec<Pair>>>,
     pub refine_h: Option<N>,
     pub refine_edges: Option<Spanned<bool>>,
+    pub refine_margin: Option<N>,
 }
 
 #[derive(Deserialize)]

@@ -182,7 +182,15 @@ impl raw::Mesh {
             (Some(on), true) => (Vec::new(), Some(self.edge_refinement(c, on.span(), h_min)?)),
             _ => self.refinement(c, fine_x, h_min, growth)?,
         };
-        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h, refine_x, refine_h, refine_edges };
+        let refine_margin = match (&self.refine_margin, refine_edges) {
+            (None, _) => crate::driver::edge_bands::EDGE_MARGIN,
+            (Some(v), false) => return c.err("mesh.refine_margin", v.span(), "is for mesh.refine_edges = true: the margin of the bands it places (in h_min)".into()),
+            (Some(v), true) => {
+                let least = crate::driver::edge_bands::EDGE_CLEARANCE;
+                c.number("mesh.refine_margin", v, |m| m > least && m <= 50.0, &format!("in ({least}, 50] (h_min either side of an edge; a band is kept while its edge is {least} h_min inside it)"))?
+            }
+        };
+        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h, refine_x, refine_h, refine_edges, refine_margin };
         let cells = crate::mesh::cell_count(&spec);
         if cells > 20_000_000 {
             return c.err("mesh.h_min", self.h_min.span(), format!("gives {cells} elements: at most 20000000 are allowed"));
