@@ -481,7 +481,7 @@ mod tests {
             refine_x: Vec::new(),
             refine_h: None,
             refine_edges: false,
-            refine_margin: 2.0,
+            refine_margin: 3.0,
         };
         let y = vertical_axis(&spec);
         let h: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
@@ -512,7 +512,7 @@ mod tests {
             refine_x: vec![[-0.05, -0.04], [0.03, 0.035]],
             refine_h: Some(0.001),
             refine_edges: false,
-            refine_margin: 2.0,
+            refine_margin: 3.0,
         };
         let x = horizontal_axis(&spec);
         assert!(x.windows(2).all(|w| w[1] > w[0]), "increasing");
@@ -545,7 +545,7 @@ mod tests {
             refine_x: Vec::new(),
             refine_h: None,
             refine_edges: false,
-            refine_margin: 2.0,
+            refine_margin: 3.0,
         };
         let m = Mesh::new(&spec);
         let mut nodes = Vec::new();

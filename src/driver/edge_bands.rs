@@ -21,13 +21,16 @@
 use crate::mesh::{band_ramp_length, MeshSpec};
 
 /// The margin on each side of an edge's node gap, in units of h_min, by
-/// default (`mesh.refine_margin`).
-/// Refining the columns around an edge moves it by a fraction of h_min,
-/// and between the neighbouring velocities of the Fig. 3 sweep (factors of
-/// 2 to 3.3) the edges move by at most 1.1 h_min (docs/fig3/sweep.csv's
-/// a_left and a_right): with 2, a band lent by the last velocity
-/// (`--guess`) mostly still holds the edge, and one solve does.
-pub const EDGE_MARGIN: f64 = 2.0;
+/// default (`mesh.refine_margin`). Refining the columns around an edge
+/// moves it by a fraction of h_min, and between the neighbouring
+/// velocities of the Fig. 3 sweep (factors of 2 to 3.3) the edges move by
+/// at most 1.1 h_min (docs/fig3/sweep.csv's a_left and a_right), so a band
+/// lent by the last velocity (`--guess`) mostly still holds its edge. What
+/// lies beyond the edge matters too: Fig. 12's impermeable top at 100 mm/s
+/// (F_s/F_n = 1.7e-4) moved from the hand-placed bands' F_s by +0.196,
+/// +0.083 and +0.077 % with margins of 2, 3 and 4 (VERIFICATION.md,
+/// "Automatic edge bands").
+pub const EDGE_MARGIN: f64 = 3.0;
 
 /// How far inside its band an edge's node gap must lie for the band to be
 /// kept, in units of h_min. Fig. 3 on bands lent by the last velocity: an
