@@ -1,6 +1,6 @@
 //! Frictionless hard contact of the rigid cylinder (Lagrange multipliers,
 //! semismooth Newton), checked against plane-strain Hertz (paper eq. 8-10,
-//! src/analytic.rs) at reduced resolution (R/30 under the contact):
+//! src/analytic/hertz.rs) at reduced resolution (R/30 under the contact):
 //! the elastic control, the undrained instant after fast indentation
 //! (Hertz with nu = 0.5) and the drained end of the hold (nu = 0.28).
 

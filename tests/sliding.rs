@@ -67,7 +67,7 @@ fn elastic_sliding_produces_no_friction() {
 
 #[test]
 fn the_predictor_saves_newton_iterations_and_changes_nothing_else() {
-    // Newton starts from the last step's trend (src/driver.rs); on the
+    // Newton starts from the last step's trend (src/driver/stepper.rs); on the
     // paper's sliding at R/30 it took 157 iterations against 327 from the
     // last solution, with the same F_s to 4e-9 N/m (BENCHMARKS.md); on this
     // small mesh 82 against 129

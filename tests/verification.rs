@@ -1,4 +1,5 @@
-//! Verification against analytic solutions (src/analytic.rs, which is itself
+//! Verification against analytic solutions (src/analytic/, one file per
+//! problem: terzaghi.rs, mandel.rs, hertz.rs, cheng.rs; itself
 //! checked against independent series and finite differences): Terzaghi's
 //! consolidation and Mandel's problem, spatial and temporal convergence
 //! rates, and the early-time pressure oscillation of Q1/Q1 next to Q2/Q1.
@@ -45,7 +46,7 @@ fn mandel_matches_the_analytic_solution_and_shows_the_mandel_cryer_effect() {
     assert!((h[0]["plate_displacement"] + 2.5e-3).abs() < 0.01 * 2.5e-3, "{:?}", h[0]);
     assert!((h[0]["p_centre"] - p0).abs() < 0.01 * p0);
     // Mandel-Cryer: the centre pressure rises above p0; the exact peak is
-    // 1.1069 p0 (src/analytic.rs, nu = 0.2); the geometric steps resolve it
+    // 1.1069 p0 (src/analytic/mandel.rs, nu = 0.2); the geometric steps resolve it
     // within 3 %
     let peak = h.iter().map(|r| r["p_centre"]).fold(0.0, f64::max) / p0;
     assert!((peak - 1.1069).abs() < 0.03 * 1.1069, "peak {peak}");
