@@ -80,23 +80,17 @@ fn force_control_equals_depth_control_at_the_depth_it_reached() {
     let depth = format!("depth = [{}]", points.join(", "));
     let prescribed = history(&run_scene("depth_relax", &frictional_relaxation(&depth), 1, &[]));
     assert_eq!(forced.len(), prescribed.len());
-    let f_max = forced.iter().map(|r| r["F_n"]).fold(0.0, f64::max);
-    for (a, b) in forced.iter().zip(&prescribed) {
-        // the same discrete problem: the same state to Newton's tolerance
-        for k in ["F_n", "F_s"] {
-            assert!((a[k] - b[k]).abs() < 1e-6 * f_max, "t = {}: {k} {} (force) vs {} (depth)", a["time"], a[k], b[k]);
-        }
-        // (not n_stick: at the start of the hold the slipping nodes sit ON
-        // the switch, where round-off picks the label; measured 1 against 0)
-        for k in ["a_left", "a_right", "n_contact"] {
-            assert!((a[k] - b[k]).abs() <= 1e-6 * a[k].abs(), "t = {}: {k} {} vs {}", a["time"], a[k], b[k]);
-        }
-        let p = a["p_max"].abs().max(a["p_min"].abs());
-        assert!((a["p_max"] - b["p_max"]).abs() < 1e-6 * p && (a["p_min"] - b["p_min"]).abs() < 1e-6 * p, "t = {}: pressure range", a["time"]);
-        // F_n holds the program while the gel relaxes under the sheared indenter
+    // the same discrete problem: the same state to Newton's tolerance
+    // (tests/common; the depth points are written to 17 digits). (Not
+    // n_stick: at the start of the hold the slipping nodes sit ON the
+    // switch, where round-off picks the label; measured 1 against 0)
+    assert_same_contact_run("depth control", &forced, &prescribed, &["F_n", "F_s", "p_min", "p_max"], snes_atol(G, R), G, SMALL_MESH_NODE_SPACING);
+    for a in &forced {
+        // F_n holds the program while the gel relaxes under the sheared
+        // indenter: the depth's row is the force balance, solved to
+        // Newton's tolerance (measured 3e-9 relative)
         if a["time"] >= 0.3 {
-            // (measured 3e-9 relative: Newton's tolerance)
-            assert!((a["F_n"] - 60.0).abs() < 1e-7 * 60.0, "t = {}: F_n = {}", a["time"], a["F_n"]);
+            assert!((a["F_n"] - 60.0).abs() < newton_tolerance("F_n", snes_atol(G, R), G, SMALL_MESH_NODE_SPACING), "t = {}: F_n = {}", a["time"], a["F_n"]);
         }
     }
     // the indenter sinks as the gel drains under the held force (creep)
@@ -133,16 +127,18 @@ fn two_ranks_reproduce_one_rank_under_force_control() {
     let s = edit(&frictional_relaxation(FORCE), "[[time.stage]]                # relaxation, log-spaced\nuntil = 12.0\nsteps = 6\nspacing = \"geometric\"\nfirst_step = 1.0e-5\n", "");
     let one = history(&run_scene("force_1rank", &s, 1, &[]));
     let two = history(&run_scene("force_2ranks", &s, 2, &[]));
-    assert_eq!(one.len(), two.len());
-    compare(&one, &two, &["u_n", "F_n", "F_s", "n_contact", "n_stick", "a_left", "a_right", "p_min", "p_max", "newton_iterations"]);
-}
-
-/// Every column `keys` equal to 1e-8 relative (tests/parallel.rs).
-fn compare(one: &[HashMap<String, f64>], two: &[HashMap<String, f64>], keys: &[&str]) {
-    for (a, b) in one.iter().zip(two) {
-        for k in keys {
-            assert!((a[*k] - b[*k]).abs() <= 1e-8 * a[*k].abs().max(1e-12), "t = {}: {k} {} (1 rank) vs {} (2 ranks)", a["time"], a[*k], b[*k]);
-        }
+    // the same run to Newton's tolerance (tests/common): 2 ranks add the
+    // partition's sums in another order
+    assert_same_contact_run("2 ranks", &one, &two, &["u_n", "F_n", "F_s", "p_min", "p_max"], snes_atol(G, R), G, SMALL_MESH_NODE_SPACING);
+    // Counts are not exact across ranks: an edge node's stick label, and
+    // whether a step's last residual lands above or below atol, turn on
+    // round-off. n_stick within the two edge nodes; the Newton iterations
+    // in all within 10 % (a Jacobian missing the other rank's entries
+    // loses quadratic convergence: several more iterations at every step)
+    let total = |h: &[HashMap<String, f64>]| h.iter().map(|r| r["newton_iterations"]).sum::<f64>();
+    assert!((total(&one) - total(&two)).abs() <= 0.1 * total(&one), "Newton iterations: {} on 1 rank, {} on 2", total(&one), total(&two));
+    for (a, b) in one.iter().zip(&two) {
+        assert!((a["n_stick"] - b["n_stick"]).abs() <= 2.0, "t = {}: n_stick {} (1 rank) vs {} (2 ranks)", a["time"], a["n_stick"], b["n_stick"]);
     }
 }
 
@@ -182,8 +178,11 @@ fn steady_sliding_at_a_fixed_force_is_the_depth_controlled_state_with_eq_19() {
     assert!(by_depth["a_over_a0"].is_null(), "no a_0 at a fixed depth");
     // one rank against two
     let two = steady_state(&run_scene("steady_force_2", &steady(&load), 2, &[]));
+    // (to Newton's tolerance, tests/common: the steady state's contact
+    // edges are no node's switch, so the half-widths to the length's)
     for k in ["u_n", "F_n", "F_s", "a_left", "a_right"] {
-        assert!((num(&two, k) - num(&by_force, k)).abs() <= 1e-8 * num(&by_force, k).abs(), "{k}: {} (2 ranks) vs {}", num(&two, k), num(&by_force, k));
+        let tol = newton_tolerance(k, snes_atol(G, R), G, SMALL_MESH_NODE_SPACING);
+        assert!((num(&two, k) - num(&by_force, k)).abs() <= tol, "{k}: {} (2 ranks) vs {} (tolerance {tol:e})", num(&two, k), num(&by_force, k));
     }
 }
 
@@ -262,7 +261,12 @@ fn a_force_sweep_draws_the_friction_coefficient_against_pe_1() {
 fn a_stopped_force_controlled_run_resumes_to_the_same_history() {
     // the checkpoint carries the depth unknown: stop after step 8 (in the
     // shear, the hook sends SIGTERM), resume, and compare with the run
-    // that went through (as tests/reliability.rs, 1e-10)
+    // that went through. Not bit for bit: the resumed run factors the bulk
+    // and computes the condensation's columns at another step than the
+    // run that went through (RELIABILITY.md, "Interruption and restart"),
+    // so the two agree to Newton's tolerance (tests/common), which catches
+    // a resume that loses the depth unknown or the slip's start (their
+    // errors are a step's change of u_n, 1e-6 m, against 3e-10 m here)
     let s = frictional_relaxation(FORCE);
     let reference = history(&run_scene("force_through", &s, 1, &[]));
     let dir = workdir("force_stopped");
@@ -275,16 +279,14 @@ fn a_stopped_force_controlled_run_resumes_to_the_same_history() {
     let resumed = porocontact(1, &["run", path.to_str().unwrap(), "--resume", out.to_str().unwrap()]);
     assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
     let h = history(&out);
-    assert_eq!(h.len(), reference.len());
+    // the rows before the stop are the same file, to the last bit
+    for (a, b) in reference.iter().zip(&h).take(8) {
+        assert_eq!(a["u_n"].to_bits(), b["u_n"].to_bits(), "step {}: the rows before the stop are kept", a["step"]);
+    }
     // (not n_stick: the hold starts on the switch between stick and slip,
     // where round-off picks the label; measured 2 against 0 at its first
     // step after a resume on the merged solver of issue 11)
-    for k in ["u_n", "F_n", "F_s", "a_left", "a_right", "p_min", "p_max"] {
-        let scale = reference.iter().map(|r| r[k].abs()).fold(0.0, f64::max);
-        for (a, b) in reference.iter().zip(&h) {
-            assert!((a[k] - b[k]).abs() <= 1e-10 * scale + 1e-13, "{k} at t = {}: {} against {}", a["time"], a[k], b[k]);
-        }
-    }
+    assert_same_contact_run("resumed", &reference, &h, &["u_n", "F_n", "F_s", "p_min", "p_max"], snes_atol(G, R), G, SMALL_MESH_NODE_SPACING);
 }
 
 #[test]

@@ -154,3 +154,108 @@ pub fn assert_mesh_halved(scene: &toml::Table, base: &toml::Table) {
     let bands: Vec<f64> = scene["mesh"]["refine_x"].as_array().unwrap().iter().flat_map(|b| b.as_array().unwrap().iter().map(|v| v.as_float().unwrap())).collect();
     assert_eq!(bands, [-0.004, -0.002, 0.002, 0.003]);
 }
+
+// ---------------------------------------------------------------------------
+// Comparing two runs of the same discrete problem.
+//
+// Two runs that solve the same equations by different sequences of floating
+// point operations (another MUMPS ordering, another BLAS kernel, 2 ranks
+// instead of 1, a resume that factors the matrix at another step, the
+// condensation against the baseline) end each step wherever their solver
+// stops. Their histories then agree to the solver's tolerance, not to the
+// last bit, and a tolerance must come from that: the Newton tolerance times
+// a bound, in the physical scale of each column. A column that is zero by
+// symmetry (a reaction along a roller, F_s of a symmetric contact) is
+// compared with the load, not with its own round-off.
+
+/// One history row: column -> value.
+pub type Row = HashMap<String, f64>;
+
+/// Newton's absolute tolerance with contact, src/solver.rs's default
+/// (README, "Solvers and PETSc options"): the residual, nodal forces in N/m,
+/// to 1e-9 G R.
+pub fn snes_atol(shear_modulus: f64, radius: f64) -> f64 {
+    1e-9 * shear_modulus * radius
+}
+
+/// The paper's gel and indenter (configs/slide.toml, relax.toml, ...):
+/// G = 27.9 kPa, R = 30 mm, so Newton's atol is 8.4e-7 N/m.
+pub const GEL_SHEAR_MODULUS: f64 = 27.9e3;
+pub const INDENTER_RADIUS: f64 = 0.03;
+
+/// The surface nodes of [`small_indent_mesh`] (2 mm Q2 elements in the
+/// fine box) are at most 1 mm apart.
+pub const SMALL_MESH_NODE_SPACING: f64 = 1.0e-3;
+
+/// How many times Newton's tolerance two converged runs may differ by.
+/// Two runs stop at residuals below atol, possibly one iteration apart: the
+/// state between them is one Newton correction J⁻¹ r, |r| < atol, whose
+/// forces are of the order of |r| (measured: at most 0.05 atol on F_n, under
+/// every perturbation of the README's "Testing"). 10 leaves room for the
+/// amplification of J⁻¹ and still fails on any error above 8.4e-6 N/m
+/// (1.4e-7 of the 60 N/m of the reduced scenes).
+pub const NEWTON_BOUND: f64 = 10.0;
+
+/// Absolute tolerances (in each column's unit) of a contact run's columns,
+/// from Newton's tolerance `atol` (N/m) times [`NEWTON_BOUND`]:
+/// - forces (`F_n`, `F_s`, the reactions): the residual is a force, so
+///   bound x atol;
+/// - lengths (`u_n`, the depth unknown under force control; the continuous
+///   part of `a_left`, `a_right`): a force residual moves the gel by
+///   atol / G (plane strain: u ~ F / G), bound x atol / G = 1e-8 R;
+/// - pore pressures (`p_min`, `p_max`, probes `p_*`): a nodal force over
+///   the node spacing `node_spacing` it acts on, bound x atol / h.
+pub fn newton_tolerance(column: &str, atol: f64, shear_modulus: f64, node_spacing: f64) -> f64 {
+    let t = NEWTON_BOUND * atol;
+    if column.starts_with("F_") || column.starts_with("reaction_") {
+        t
+    } else if column.starts_with("u_") || column.starts_with("a_") {
+        t / shear_modulus
+    } else if column.starts_with("p_") {
+        t / node_spacing
+    } else {
+        panic!("no Newton tolerance is defined for column {column}")
+    }
+}
+
+/// Assert that every column `(name, tolerance)` of two histories agrees
+/// within its absolute tolerance at every row; the message names the
+/// column, the step, both values and the tolerance.
+pub fn assert_histories_agree(what: &str, a: &[Row], b: &[Row], columns: &[(&str, f64)]) {
+    assert_eq!(a.len(), b.len(), "{what}: {} rows against {}", a.len(), b.len());
+    for (name, tol) in columns {
+        let worst = a.iter().zip(b).map(|(x, y)| (x[*name] - y[*name]).abs()).fold(0.0, f64::max);
+        eprintln!("{what}: {name} differs by at most {worst:.3e} (tolerance {tol:.3e}, {:.1e} of it)", worst / tol);
+        for (x, y) in a.iter().zip(b) {
+            assert!((x[*name] - y[*name]).abs() <= *tol, "{what}: {name} at step {} (t = {}): {} against {} (tolerance {tol:e})", x["step"], x["time"], x[*name], y[*name]);
+        }
+    }
+}
+
+/// Assert that two contact histories are the same run to Newton's
+/// tolerance `atol` (N/m): `columns` (forces, lengths, pressures) within
+/// [`newton_tolerance`], and the contact set the same up to its edge nodes.
+///
+/// An edge node sits at λ_n ≈ 0 with zero gap, where round-off at Newton's
+/// tolerance picks its label: then `n_contact` differs by one per edge, and
+/// `a_left` or `a_right` (the position of the outermost node in contact)
+/// jumps by one node spacing `node_spacing`. That jump is allowed only on a
+/// row where `n_contact` differs; elsewhere the half-widths agree to
+/// Newton's length tolerance. So a contact set off by two nodes, or a
+/// half-width off by more than a node, fails.
+pub fn assert_same_contact_run(what: &str, a: &[Row], b: &[Row], columns: &[&str], atol: f64, shear_modulus: f64, node_spacing: f64) {
+    let tolerances: Vec<(&str, f64)> = columns.iter().map(|c| (*c, newton_tolerance(c, atol, shear_modulus, node_spacing))).collect();
+    assert_histories_agree(what, a, b, &tolerances);
+    let length = newton_tolerance("a_", atol, shear_modulus, node_spacing);
+    for (x, y) in a.iter().zip(b) {
+        let dn = (x["n_contact"] - y["n_contact"]).abs();
+        assert!(dn <= 2.0, "{what}: n_contact at step {}: {} against {} (at most one edge node each side)", x["step"], x["n_contact"], y["n_contact"]);
+        for k in ["a_left", "a_right"] {
+            let d = (x[k] - y[k]).abs();
+            // a jump by one node spacing (in the current configuration:
+            // strained by less than 10 %), plus the continuous part
+            let tol = if dn > 0.0 { 1.1 * node_spacing + length } else { length };
+            assert!(d <= tol, "{what}: {k} at step {} (t = {}): {} against {} (n_contact {} and {}; tolerance {tol:e})", x["step"], x["time"], x[k], y[k], x["n_contact"], y["n_contact"]);
+        }
+    }
+}
