@@ -69,17 +69,80 @@ fn checkpoint_step(out: &Path) -> usize {
     v["step"].as_u64().unwrap() as usize
 }
 
-/// Every column but the wall time agrees to 1e-10 relative (of the
-/// column's largest value), or to 1e-13 in a column that is zero up to
-/// round-off (a reaction along a roller).
+/// A resumed run against the uninterrupted one. Not bit for bit: within a
+/// stage of constant dt the matrix is kept from the stage's first step
+/// (the scheduled dt differ in their last bits, `Assembly::bulk_assembled_at`),
+/// and a resumed run factors it at the step it resumes from, whose dt
+/// differs from the first step's in those bits; with contact the
+/// condensation's columns are computed at other steps too. So the two
+/// agree to the solver's tolerance (RELIABILITY.md, "Interruption and
+/// restart"):
+/// - without contact (Terzaghi: every step one direct solve of a linear
+///   system, `-snes_type ksponly`), to 1e-10 of each quantity's physical
+///   scale: the largest |value| over all columns of its kind (reactions,
+///   pressures, displacements, L2 errors and norms), so that a reaction
+///   zero by symmetry is compared with the load. A direct solve's error is
+///   round-off, ε κ of that scale (measured at most 1e-15 under the
+///   README's perturbations, "Testing"); an error of the resume (a lost
+///   state, a wrong dt) is a step's change, 1e-3 of the scale or more. The
+///   counts are 1 by design (one linear solve per step) and equal;
+/// - with contact, to Newton's tolerance (tests/common), the counts not
+///   compared (whether a step's last residual lands above or below atol
+///   turns on round-off);
+/// - the step, and the time and dt to 1e-10 relative: planned times are
+///   restored from the checkpoint, but an adaptive dt comes from TSAdapt's
+///   error estimate, a difference of two solutions 1e-2 apart (the
+///   stage's tolerance), which magnifies their round-off 100-fold, over
+///   80 steps (measured 1e-12 relative on the development machine). A lost
+///   TSAdapt history changes the next dt by tens of %.
 fn same_history(a: &[HashMap<String, f64>], b: &[HashMap<String, f64>], what: &str) {
     assert_eq!(a.len(), b.len(), "{what}: {} rows against {}", a.len(), b.len());
-    for k in a[0].keys().filter(|k| *k != "wall_seconds") {
-        let scale = a.iter().map(|r| r[k].abs()).fold(0.0, f64::max).max(1e-300);
-        for (ra, rb) in a.iter().zip(b) {
-            assert!((ra[k] - rb[k]).abs() <= 1e-10 * scale + 1e-13, "{what}: {k} at step {}: {} against {}", ra["step"], ra[k], rb[k]);
+    for (ra, rb) in a.iter().zip(b) {
+        assert_eq!(ra["step"], rb["step"], "{what}: step");
+        for k in ["time", "dt"] {
+            assert!((ra[k] - rb[k]).abs() <= 1e-10 * ra[k].abs(), "{what}: {k} at step {}: {} against {}", ra["step"], ra[k], rb[k]);
         }
     }
+    if a[0].contains_key("F_n") {
+        let forces: Vec<&str> = a[0].keys().map(|k| k.as_str()).filter(|k| k.starts_with("F_") || k.starts_with("reaction_") || *k == "p_min" || *k == "p_max").collect();
+        assert_same_contact_run(what, a, b, &forces, snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
+        return;
+    }
+    let kind = |k: &str| -> &'static str {
+        match k {
+            _ if k.starts_with("reaction_") => "reaction",
+            _ if k.starts_with("p_") => "pressure",
+            _ if k.starts_with("ux_") || k.starts_with("uy_") => "displacement",
+            _ if k.starts_with("l2_error_p") || k.starts_with("l2_norm_p") => "pressure L2",
+            _ if k.starts_with("l2_error_u") || k.starts_with("l2_norm_u") => "displacement L2",
+            "newton_iterations" | "linear_iterations" => "count",
+            "step" | "time" | "dt" | "wall_seconds" => "schedule",
+            _ => panic!("{what}: no scale for column {k}"),
+        }
+    };
+    let mut scale: HashMap<&str, f64> = HashMap::new();
+    for r in a {
+        for (k, v) in r {
+            let s = scale.entry(kind(k)).or_insert(0.0);
+            *s = s.max(v.abs());
+        }
+    }
+    let mut worst = (0.0f64, String::new());
+    for k in a[0].keys().map(|k| k.as_str()) {
+        let family = kind(k);
+        if family == "schedule" {
+            continue;
+        }
+        let tol = if family == "count" { 0.0 } else { 1e-10 * scale[family] };
+        for (ra, rb) in a.iter().zip(b) {
+            let d = (ra[k] - rb[k]).abs() / scale[family].max(1e-300);
+            if d > worst.0 {
+                worst = (d, k.to_string());
+            }
+            assert!((ra[k] - rb[k]).abs() <= tol, "{what}: {k} at step {}: {} against {} (tolerance {tol:e}: 1e-10 of the {family} scale)", ra["step"], ra[k], rb[k]);
+        }
+    }
+    eprintln!("{what}: at most {:.1e} of a physical scale ({})", worst.0, worst.1);
 }
 
 /// Stop `scene` in step `n` (the hook sends SIGTERM, as a user would),
@@ -99,7 +162,8 @@ fn stop_and_resume(name: &str, scene: &str, ranks: usize, resume_ranks: usize, n
     assert_eq!(status(&out), "completed");
     same_history(&history(reference), &history(&out), name);
     // the time collection lists the same outputs at the same times (to
-    // round-off: an adaptive step size is as sensitive as the error estimate)
+    // same_history's 1e-10: an adaptive step size is as sensitive as the
+    // error estimate)
     let pvd = |d: &Path| -> Vec<(f64, String)> {
         let text = std::fs::read_to_string(d.join("fields.pvd")).unwrap();
         let attr = |l: &str, a: &str| l.split(&format!("{a}=\"")).nth(1).unwrap().split('"').next().unwrap().to_string();
@@ -109,7 +173,7 @@ fn stop_and_resume(name: &str, scene: &str, ranks: usize, resume_ranks: usize, n
     assert_eq!(a.len(), b.len(), "{name}: fields.pvd entries");
     for (ea, eb) in a.iter().zip(&b) {
         assert_eq!(ea.1, eb.1, "{name}: fields.pvd");
-        assert!((ea.0 - eb.0).abs() <= 1e-12 * ea.0.abs(), "{name}: fields.pvd time {} against {}", ea.0, eb.0);
+        assert!((ea.0 - eb.0).abs() <= 1e-10 * ea.0.abs(), "{name}: fields.pvd time {} against {}", ea.0, eb.0);
     }
 }
 
@@ -134,7 +198,7 @@ fn a_stopped_run_resumes_to_the_same_history_on_one_and_two_ranks() {
 }
 
 #[test]
-fn adaptive_steps_and_friction_resume_exactly() {
+fn adaptive_steps_and_friction_resume_to_the_same_history() {
     // adaptive: TSAdapt's next step depends on the last two solutions
     let adaptive = edit(&column(), "steps = 20", "spacing = \"adaptive\"\nfirst_step = 0.01\ntolerance = 1e-2");
     let reference = run_scene("rel_adapt_ref", &adaptive, 1, &[]);
