@@ -56,16 +56,11 @@ fn small_slide_bdf2() -> String {
     edit(&s, "until = 43.157\nsteps = 60", "until = 14.586\nsteps = 20") + BDF2
 }
 
-fn max_difference(a: &Path, b: &Path, tol: f64) {
-    let (ha, hb) = (history(a), history(b));
-    assert_eq!(ha.len(), hb.len());
-    let scale = ha.iter().map(|r| r["F_n"].abs()).fold(0.0, f64::max);
-    for (x, y) in ha.iter().zip(&hb) {
-        for k in ["F_s", "F_n", "a_left", "a_right"] {
-            let s = if k.starts_with('F') { scale } else { 1e-3 };
-            assert!((x[k] - y[k]).abs() <= tol * s, "{k} at step {}: {} against {}", x["step"], x[k], y[k]);
-        }
-    }
+/// The same run to Newton's tolerance (tests/common::assert_same_contact_run):
+/// F_s and F_n within 10 atol, and the half-widths within Newton's length
+/// tolerance, or one node spacing where an edge node's label differs.
+fn same_run(what: &str, a: &Path, b: &Path) {
+    assert_same_contact_run(what, &history(a), &history(b), &["F_s", "F_n"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
 }
 
 /// Run `scene` on `ranks` with a test hook set: (scene path, output
@@ -86,7 +81,7 @@ fn bdf2_with_friction_gives_the_same_run_on_two_ranks_and_after_a_resume() {
     let scene = small_slide_bdf2();
     let one = run_scene("order_bdf2_1", &scene, 1, &[]);
     let two = run_scene("order_bdf2_2", &scene, 2, &[]);
-    max_difference(&one, &two, 1e-8);
+    same_run("2 ranks", &one, &two);
     let applied = std::fs::read_to_string(one.join("run.json")).unwrap();
     assert!(applied.contains("porocontact's BDF2"), "run.json says which scheme ran");
     // BDF2 differs from backward Euler (the scheme is in use)
@@ -94,12 +89,14 @@ fn bdf2_with_friction_gives_the_same_run_on_two_ranks_and_after_a_resume() {
     let (fb, fe) = (last(&one)["F_s"], last(&be)["F_s"]);
     assert!((fb - fe).abs() > 1e-4 * fe.abs(), "BDF2 {fb} against backward Euler {fe}");
     // stopped in step 15 (a sliding step with a BDF2 history) and resumed:
-    // the checkpoint holds both past states, so the history is the same
+    // the checkpoint holds both past states, so the history is the same to
+    // Newton's tolerance (not bit for bit: RELIABILITY.md); a resume that
+    // lost U_(n-1) would run backward Euler's step, 1e-4 of F_s away
     let (path, out, stopped) = run_with_hook("order_bdf2_resume", &scene, 1, ("POROCONTACT_STOP_AFTER_STEP", "15"));
     assert_eq!(stopped.status.code(), Some(128 + 15), "{}", String::from_utf8_lossy(&stopped.stderr));
     let resumed = porocontact(1, &["run", path.to_str().unwrap(), "--resume", out.to_str().unwrap()]);
     assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
-    max_difference(&one, &out, 1e-10);
+    same_run("resumed", &one, &out);
 }
 
 #[test]
@@ -108,7 +105,7 @@ fn a_cut_bdf2_step_gives_the_run_scheduled_with_that_step_in_halves() {
     // once and retried as two halves: BDF2's ratios are then 0.5, 1 and 2,
     // with U_(n-1) kept over the cut. The same steps scheduled as stages
     // (stage boundaries are not kinks: BDF2 and its history carry on)
-    // must give the same run, to Newton's tolerance: 1e-8 of F_n.
+    // must give the same run, to Newton's tolerance (tests/common).
     let scene = small_slide_bdf2();
     let (_, cut, o) = run_with_hook("order_bdf2_cut", &scene, 2, ("POROCONTACT_REJECT_STEP", "15"));
     let err = String::from_utf8_lossy(&o.stderr);
@@ -119,7 +116,7 @@ fn a_cut_bdf2_step_gives_the_run_scheduled_with_that_step_in_halves() {
     let halves = edit(&scene, "until = 14.586\nsteps = 20", &format!("until = {t8:.17e}\nsteps = 8\n[[time.stage]]\nuntil = {t9:.17e}\nsteps = 2\n[[time.stage]]\nuntil = 14.586\nsteps = 11"));
     let planned = run_scene("order_bdf2_halves", &halves, 1, &[]);
     assert_eq!(history(&cut).len(), 27, "6 + 20 steps and the extra half");
-    max_difference(&planned, &cut, 1e-8);
+    same_run("cut", &planned, &cut);
     // the scheduled halves run BDF2 (its history carries over the stage
     // boundaries), so the equality above says the cut's retry did too; and
     // the scheme is in use: backward Euler on the same schedule differs
