@@ -24,16 +24,23 @@ fn run_json(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap()
 }
 
-/// The largest difference of F_s and F_n over the whole history, relative
-/// to the largest |F_n| (F_s passes through zero).
+/// The largest difference of F_s and F_n over the whole history, in N/m
+/// (F_s passes through zero: compared with the force scale, not with itself).
 fn history_difference(a: &Path, b: &Path) -> f64 {
     let (ha, hb) = (history(a), history(b));
     assert_eq!(ha.len(), hb.len(), "the same steps");
-    let scale = ha.iter().map(|r| r["F_n"].abs()).fold(0.0, f64::max);
     ha.iter()
         .zip(&hb)
-        .flat_map(|(x, y)| ["F_s", "F_n"].map(|k| (x[k] - y[k]).abs() / scale))
+        .flat_map(|(x, y)| ["F_s", "F_n"].map(|k| (x[k] - y[k]).abs()))
         .fold(0.0, f64::max)
+}
+
+/// Two solves of the same Newton iteration end within Newton's tolerance:
+/// 10 atol = 8.4e-6 N/m (tests/common::newton_tolerance), 1.4e-7 of the
+/// reduced scenes' 60 N/m; a solve that is not the Jacobian's inverse
+/// would stop Newton elsewhere or not at all.
+fn newton_force_tolerance() -> f64 {
+    newton_tolerance("F_n", snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING)
 }
 
 fn total(out: &Path, column: &str) -> f64 {
@@ -53,7 +60,7 @@ fn condensed_and_lagged_solves_give_the_baselines_run_on_one_and_two_ranks() {
     // tolerances (nodal forces to 1e-9 G R), so the runs agree far closer
     for (name, out) in [("condensed", &condensed), ("condensed, 2 ranks", &condensed2), ("lagged", &lagged), ("two solves", &two_solves)] {
         let d = history_difference(&base, out);
-        assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
+        assert!(d < newton_force_tolerance(), "{name}: F_s, F_n differ from the baseline by {d:e} N/m");
     }
     let j = run_json(&condensed);
     let c = &j["contact_linear_solver"];
@@ -104,7 +111,7 @@ fn the_paths_of_a_geometric_hold_give_the_baselines_run() {
     let across = run_scene("solvers_hold_across", &scene, 1, &["-porocontact_schur", "0", "-porocontact_reuse_across_dt"]);
     for (name, out) in [("Schur", &schur), ("direct", &direct), ("direct, 2 ranks", &direct2), ("across dt", &across)] {
         let d = history_difference(&base, out);
-        assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
+        assert!(d < newton_force_tolerance(), "{name}: F_s, F_n differ from the baseline by {d:e} N/m");
     }
     // Newton converges to the same state with any solve that converges;
     // only an exact one takes the baseline's iterations (an inexact Newton
@@ -146,7 +153,7 @@ fn the_schur_path_is_exact_and_grows_its_set_when_the_contact_does() {
     let base = run_scene("solvers_schur_grow_base", &scene, 1, &["-porocontact_reuse_factor", "0"]);
     let out = run_scene("solvers_schur_grow", &scene, 1, &["-ksp_type", "gmres", "-ksp_rtol", "1e-10"]);
     let d = history_difference(&base, &out);
-    assert!(d < 1e-8, "F_s, F_n differ from the baseline by {d:e} of F_n");
+    assert!(d < newton_force_tolerance(), "F_s, F_n differ from the baseline by {d:e} N/m");
     let c = run_json(&out)["contact_linear_solver"]["counts"].clone();
     assert!(c["schur_sets"].as_u64().unwrap() > 1, "{c}");
     let (newton, linear) = (total(&out, "newton_iterations"), total(&out, "linear_iterations"));
@@ -199,7 +206,9 @@ fn the_field_split_runs_with_contact_and_gives_the_direct_answer_on_one_and_two_
     for ranks in [1, 2] {
         let out = run_scene(&format!("solvers_fs_{ranks}"), &scene, ranks, &["-pc_type", "fieldsplit", "-ksp_rtol", "1e-10"]);
         let d = history_difference(&base, &out);
-        assert!(d < 1e-7, "{ranks} rank(s): the field split differs from LU by {d:e} of F_n");
+        // GMRES to -ksp_rtol 1e-10 inside each Newton iteration: 10 times
+        // the direct solves' tolerance (measured 1e-8 of F_n)
+        assert!(d < 10.0 * newton_force_tolerance(), "{ranks} rank(s): the field split differs from LU by {d:e} N/m");
         let (newton, linear) = (total(&out, "newton_iterations"), total(&out, "linear_iterations"));
         eprintln!("field split with contact, {ranks} rank(s): {:.1} Krylov iterations per Newton iteration", linear / newton);
         assert!(linear > newton, "an iterative solve ({linear} Krylov iterations for {newton} Newton)");
@@ -226,7 +235,7 @@ fn force_control_and_a_sealed_contact_solve_through_the_schur_path_as_the_baseli
         let exact = run_scene(&format!("solvers_{name}_exact"), scene, 1, &["-ksp_type", "gmres", "-ksp_rtol", "1e-10"]);
         for out in [&schur, &exact] {
             let d = history_difference(&base, out);
-            assert!(d < 1e-8, "{name}: F_s, F_n differ from the baseline by {d:e} of F_n");
+            assert!(d < newton_force_tolerance(), "{name}: F_s, F_n differ from the baseline by {d:e} N/m");
         }
         let c = run_json(&schur)["contact_linear_solver"].clone();
         assert_eq!(c["method"], "condensed", "{name}: {c}");

@@ -132,16 +132,8 @@ fn two_ranks_reproduce_one_rank_with_elastic_stick() {
     // iterations against 2 at one step, 6 sticking nodes against 8) to the
     // same solution, to Newton's tolerance, which is relative to the
     // residual's scale, the normal force: F_s differs by 1.3e-9 F_n at most
-    // (measured; 1.1e-6 of the small F_s at the end). Forces within 1e-7
-    // F_n here, the contact within 1e-6; n_stick and the iteration counts
-    // are not compared.
-    let f_scale = one.iter().map(|r| r["F_n"]).fold(0.0, f64::max);
-    for (a, b) in one.iter().zip(&two) {
-        for k in ["F_s", "F_n"] {
-            assert!((a[k] - b[k]).abs() <= 1e-7 * f_scale, "t = {}: {k} {} (1 rank) vs {} (2 ranks)", a["time"], a[k], b[k]);
-        }
-        for k in ["n_contact", "a_left", "a_right", "p_min", "p_max"] {
-            assert!((a[k] - b[k]).abs() <= 1e-6 * a[k].abs().max(1e-12), "t = {}: {k} {} (1 rank) vs {} (2 ranks)", a["time"], a[k], b[k]);
-        }
-    }
+    // (measured; 1.1e-6 of the small F_s at the end). So the forces, the
+    // pressures and the contact to Newton's tolerance (tests/common);
+    // n_stick and the iteration counts are not compared.
+    assert_same_contact_run("2 ranks", &one, &two, &["F_s", "F_n", "p_min", "p_max"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
 }

@@ -81,12 +81,10 @@ fn the_sealed_jacobian_matches_finite_differences_and_two_ranks_match_one() {
     assert!(ratios.len() >= 6, "{text}");
     // PETSc: O(1e-8) means correct (tests/parallel.rs)
     assert!(ratios.iter().all(|&r| r < 1e-6), "transient: {ratios:?}");
-    // one rank against two (tests/parallel.rs: 1e-8)
+    // one rank against two, to Newton's tolerance (tests/common)
     let one = only_row(&run_scene("sealed_1rank", &steady("0.7e-3", "sealed"), 1, &[]));
     let two = only_row(&run_scene("sealed_2ranks", &steady("0.7e-3", "sealed"), 2, &[]));
-    for k in ["F_n", "F_s", "a_left", "a_right", "p_centre", "p_below", "p_min", "p_max"] {
-        assert!((one[k] - two[k]).abs() <= 1e-8 * one[k].abs().max(1e-12), "{k}: {} (1 rank) vs {} (2 ranks)", one[k], two[k]);
-    }
+    assert_same_contact_run("2 ranks", &[one], &[two], &["F_n", "F_s", "p_centre", "p_below", "p_min", "p_max"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
 }
 
 #[test]

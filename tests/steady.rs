@@ -76,10 +76,9 @@ fn one_and_two_ranks_give_the_same_steady_state() {
     let s = edit(&small_steady(0.7e-3), "direction = \"left\"", "direction = \"left\"\nfriction = 0.2");
     let one = only_row(&run_scene("steady_1rank", &s, 1, &[]));
     let two = only_row(&run_scene("steady_2ranks", &s, 2, &[]));
-    for k in ["F_n", "F_s", "a_left", "a_right", "p_min", "p_max", "n_contact", "reaction_x_bottom"] {
-        let (a, b) = (one[k], two[k]);
-        assert!((a - b).abs() <= 1e-8 * a.abs().max(1e-12), "{k}: {a} on one rank, {b} on two");
-    }
+    // to Newton's tolerance (tests/common): reaction_x_bottom balances F_s,
+    // compared with the force scale, not with its own value
+    assert_same_contact_run("2 ranks", &[one], &[two], &["F_n", "F_s", "p_min", "p_max", "reaction_x_bottom"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
 }
 
 /// A scene made elastic: no fluid keys.
@@ -227,9 +226,7 @@ fn a_steady_solve_continues_from_a_nearby_velocity_to_the_same_state() {
     let cold = only_row(&run_scene("guess_cold", &small_steady(1.0e-3), 1, &[]));
     let warm_out = run_scene("guess_warm", &small_steady(1.0e-3), 2, &["--guess", first.to_str().unwrap()]);
     let warm = only_row(&warm_out);
-    for k in ["F_n", "F_s", "a_left", "a_right", "p_max"] {
-        assert!((cold[k] - warm[k]).abs() <= 1e-8 * cold[k].abs(), "{k}: {} cold, {} warm", cold[k], warm[k]);
-    }
+    assert_same_contact_run("from a guess", &[cold.clone()], &[warm.clone()], &["F_n", "F_s", "p_max"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
     eprintln!("Newton iterations: {} cold, {} from 0.7 mm/s", cold["newton_iterations"], warm["newton_iterations"]);
     assert!(warm["newton_iterations"] < cold["newton_iterations"]);
     // a transient scene, or a transient run as the guess, is refused
