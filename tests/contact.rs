@@ -143,11 +143,13 @@ fn fast_indentation_is_undrained_hertz() {
 fn two_ranks_reproduce_one_rank_with_contact() {
     let scene = config("indent_elastic.toml");
     let (one, two) = (history(&run_scene("contact_1", &scene, 1, &[])), history(&run_scene("contact_2", &scene, 2, &[])));
-    for (a, b) in one.iter().zip(&two) {
-        for k in ["F_n", "a_left", "a_right", "n_contact", "reaction_y_bottom"] {
-            assert!((a[k] - b[k]).abs() <= 1e-8 * a[k].abs(), "{k}: {} vs {}", a[k], b[k]);
-        }
-        assert!(b["F_s"].abs() < 1e-9 * b["F_n"]);
+    // to Newton's tolerance (tests/common; the fine box's Q2 nodes are
+    // 0.5 mm apart)
+    assert_same_contact_run("2 ranks", &one, &two, &["F_n", "F_s", "reaction_y_bottom"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, 0.5e-3);
+    for b in &two {
+        // frictionless on a mesh symmetric about the indenter: F_s is zero
+        // to Newton's tolerance
+        assert!(b["F_s"].abs() < newton_tolerance("F_s", snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, 0.5e-3), "F_s = {} of F_n = {}", b["F_s"], b["F_n"]);
     }
 }
 

@@ -104,8 +104,10 @@ fn same_history(a: &[HashMap<String, f64>], b: &[HashMap<String, f64>], what: &s
         }
     }
     if a[0].contains_key("F_n") {
-        let forces: Vec<&str> = a[0].keys().map(|k| k.as_str()).filter(|k| k.starts_with("F_") || k.starts_with("reaction_") || *k == "p_min" || *k == "p_max").collect();
-        assert_same_contact_run(what, a, b, &forces, snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
+        // every column but the counts (newton_iterations, linear_iterations,
+        // n_stick) and those assert_same_contact_run checks itself
+        let columns: Vec<&str> = a[0].keys().map(|k| k.as_str()).filter(|k| k.starts_with("F_") || k.starts_with("reaction_") || k.starts_with("p_") || k.starts_with("u_")).collect();
+        assert_same_contact_run(what, a, b, &columns, snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
         return;
     }
     let kind = |k: &str| -> &'static str {

@@ -78,9 +78,7 @@ fn the_predictor_saves_newton_iterations_and_changes_nothing_else() {
     let (a, b) = (total(&with), total(&without));
     eprintln!("Newton iterations: {a} with the predictor, {b} without");
     assert!(a < 0.75 * b, "{a} vs {b}");
-    for (r, q) in with.iter().zip(&without) {
-        for k in ["F_s", "F_n", "n_contact"] {
-            assert!((r[k] - q[k]).abs() <= 1e-7 * q["F_n"], "t = {}: {k} {} vs {}", r["time"], r[k], q[k]);
-        }
-    }
+    // the same states, to Newton's tolerance (tests/common): Newton only
+    // starts elsewhere
+    assert_same_contact_run("predictor", &with, &without, &["F_s", "F_n"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
 }

@@ -1,7 +1,8 @@
 //! The stability suite: the cases that break poroelastic contact codes, at
 //! reduced size (the scenes of configs/ on a 0.6 m x 0.15 m domain, 2 mm
 //! elements under the contact, see `small_indent_mesh`). Each case runs on
-//! one and on two ranks (the two must agree to 1e-8) and asserts
+//! one and on two ranks (the two must be the same run to Newton's
+//! tolerance, tests/common) and asserts
 //! - convergence within a stated Newton budget per step,
 //! - bounded fields (the pore-pressure range, F_s against F_n),
 //! - global force balance: the force on the indenter equals the reaction of
@@ -21,28 +22,33 @@ fn small(name: &str) -> String {
     small_indent_mesh(&edit(&s, "growth = 1.15", "growth = 1.3"))
 }
 
-/// Run `scene` on one and two ranks; the histories must agree to 1e-8
-/// (relative to each column's largest value). Returns the one-rank history.
+/// Run `scene` on one and two ranks; the histories must be the same run to
+/// Newton's tolerance (tests/common::assert_same_contact_run: forces,
+/// pressures, the depth and the half-widths, the contact set up to its
+/// edge nodes), the other columns (the schedule, the prescribed motion) to
+/// 1e-8 of their largest value. Returns the one-rank history.
 fn both_ranks(name: &str, scene: &str) -> Vec<Row> {
     let one = history(&run_scene(&format!("{name}_1"), scene, 1, &[]));
     let two = history(&run_scene(&format!("{name}_2"), scene, 2, &[]));
     assert_eq!(one.len(), two.len(), "{name}: the same steps on one and two ranks");
-    // iteration counts may differ by one where a residual ends near the
-    // tolerance; forces are compared relative to F_n (a zero F_s is round-off)
-    let f_max = one.iter().map(|r| r["F_n"].abs()).fold(0.0, f64::max);
+    // iteration counts may differ where a residual ends near the
+    // tolerance: not compared
     // a node exactly on the friction cone may count as stuck on one and
     // slipping on the other (its traction is the same either way)
     for (a, b) in one.iter().zip(&two).filter(|(a, _)| a.contains_key("n_stick")) {
         assert!((a["n_stick"] - b["n_stick"]).abs() <= 1.0, "{name}: n_stick {} vs {}", a["n_stick"], b["n_stick"]);
     }
-    for k in one[0].keys().filter(|k| !["wall_seconds", "linear_iterations", "newton_iterations", "n_stick"].contains(&k.as_str())) {
-        let mut scale = one.iter().map(|r| r[k].abs()).fold(1e-300, f64::max);
-        if k.starts_with("F_") || k.starts_with("reaction_") {
-            scale = scale.max(f_max);
-        }
+    // the node spacing is at most h_min (Q1 and Q2 alike)
+    let h_min: f64 = scene.lines().find_map(|l| l.strip_prefix("h_min = ")).and_then(|v| v.split_whitespace().next()?.parse().ok()).expect("the scene's h_min");
+    let newton: Vec<&str> = one[0].keys().map(|k| k.as_str()).filter(|k| k.starts_with("F_") || k.starts_with("reaction_") || k.starts_with("p_") || k.starts_with("ux_") || k.starts_with("uy_") || *k == "u_n").collect();
+    assert_same_contact_run(name, &one, &two, &newton, snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, h_min);
+    let counted = ["wall_seconds", "linear_iterations", "newton_iterations", "n_stick", "n_contact", "a_left", "a_right"];
+    for k in one[0].keys().map(|k| k.as_str()).filter(|k| !newton.contains(k) && !counted.contains(k)) {
+        // the schedule and the prescribed motion (time, dt, u_s): the same
+        // numbers computed the same way on each rank
+        let scale = one.iter().map(|r| r[k].abs()).fold(1e-300, f64::max);
         for (a, b) in one.iter().zip(&two) {
-            // (plus 1e-14 in SI units, for values that are round-off zeros)
-            assert!((a[k] - b[k]).abs() <= 1e-8 * scale + 1e-14, "{name}: {k} = {} on one rank, {} on two", a[k], b[k]);
+            assert!((a[k] - b[k]).abs() <= 1e-8 * scale, "{name}: {k} = {} on one rank, {} on two", a[k], b[k]);
         }
     }
     one

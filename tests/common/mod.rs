@@ -200,8 +200,9 @@ pub const NEWTON_BOUND: f64 = 10.0;
 /// from Newton's tolerance `atol` (N/m) times [`NEWTON_BOUND`]:
 /// - forces (`F_n`, `F_s`, the reactions): the residual is a force, so
 ///   bound x atol;
-/// - lengths (`u_n`, the depth unknown under force control; the continuous
-///   part of `a_left`, `a_right`): a force residual moves the gel by
+/// - lengths (`u_n`, the depth unknown under force control; probe
+///   displacements `ux_*`, `uy_*`; the continuous part of `a_left`,
+///   `a_right`): a force residual moves the gel by
 ///   atol / G (plane strain: u ~ F / G), bound x atol / G = 1e-8 R;
 /// - pore pressures (`p_min`, `p_max`, probes `p_*`): a nodal force over
 ///   the node spacing `node_spacing` it acts on, bound x atol / h.
@@ -209,7 +210,7 @@ pub fn newton_tolerance(column: &str, atol: f64, shear_modulus: f64, node_spacin
     let t = NEWTON_BOUND * atol;
     if column.starts_with("F_") || column.starts_with("reaction_") {
         t
-    } else if column.starts_with("u_") || column.starts_with("a_") {
+    } else if column.starts_with("u_") || column.starts_with("ux_") || column.starts_with("uy_") || column.starts_with("a_") {
         t / shear_modulus
     } else if column.starts_with("p_") {
         t / node_spacing
