@@ -6,24 +6,15 @@ mod common;
 use common::*;
 use std::process::Command;
 
-/// Columns that legitimately differ between runs.
-const TIMING: [&str; 2] = ["wall_seconds", "linear_iterations"];
-
+/// The same linear run on 1 and 2 ranks (tests/common::assert_same_linear_run):
+/// every column to 1e-8 of its physical scale, so that a reaction along a
+/// roller is compared with the load. Two ranks factor another matrix
+/// ordering and sum the partition's contributions in another order: the
+/// direct solve's round-off, ε κ of the scale (measured at most 1e-13 under
+/// the README's perturbations); a missing or doubled contribution at the
+/// partition's interface is 1e-3 of the scale or more.
 fn compare_histories(a: &std::path::Path, b: &std::path::Path) {
-    let (ha, hb) = (history(a), history(b));
-    assert_eq!(ha.len(), hb.len());
-    for (ra, rb) in ha.iter().zip(&hb) {
-        for (k, va) in ra {
-            if TIMING.contains(&k.as_str()) {
-                continue;
-            }
-            let vb = rb[k];
-            let scale = va.abs().max(1e-12 * 1.0f64.max(va.abs()));
-            // absolute floor: quantities that are zero up to round-off
-            let floor = if k.starts_with("reaction_x") || k.starts_with("ux_") { 1e-9 } else { 0.0 };
-            assert!((va - vb).abs() <= 1e-8 * scale + floor, "{k}: {va} (1 rank) vs {vb} (2 ranks)");
-        }
-    }
+    assert_same_linear_run("2 ranks", &history(a), &history(b), 1e-8);
 }
 
 /// Field values of the last output step through the meshio reader, as

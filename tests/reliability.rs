@@ -79,9 +79,9 @@ fn checkpoint_step(out: &Path) -> usize {
 /// restart"):
 /// - without contact (Terzaghi: every step one direct solve of a linear
 ///   system, `-snes_type ksponly`), to 1e-10 of each quantity's physical
-///   scale: the largest |value| over all columns of its kind (reactions,
-///   pressures, displacements, L2 errors and norms), so that a reaction
-///   zero by symmetry is compared with the load. A direct solve's error is
+///   scale (tests/common::assert_same_linear_run: the largest |value| over
+///   all columns of its kind, so that a reaction zero by symmetry is
+///   compared with the load). A direct solve's error is
 ///   round-off, ε κ of that scale (measured at most 1e-15 under the
 ///   README's perturbations, "Testing"); an error of the resume (a lost
 ///   state, a wrong dt) is a step's change, 1e-3 of the scale or more. The
@@ -96,6 +96,10 @@ fn checkpoint_step(out: &Path) -> usize {
 ///   80 steps (measured 1e-12 relative on the development machine). A lost
 ///   TSAdapt history changes the next dt by tens of %.
 fn same_history(a: &[HashMap<String, f64>], b: &[HashMap<String, f64>], what: &str) {
+    if !a[0].contains_key("F_n") {
+        assert_same_linear_run(what, a, b, 1e-10);
+        return;
+    }
     assert_eq!(a.len(), b.len(), "{what}: {} rows against {}", a.len(), b.len());
     for (ra, rb) in a.iter().zip(b) {
         assert_eq!(ra["step"], rb["step"], "{what}: step");
@@ -103,48 +107,10 @@ fn same_history(a: &[HashMap<String, f64>], b: &[HashMap<String, f64>], what: &s
             assert!((ra[k] - rb[k]).abs() <= 1e-10 * ra[k].abs(), "{what}: {k} at step {}: {} against {}", ra["step"], ra[k], rb[k]);
         }
     }
-    if a[0].contains_key("F_n") {
-        // every column but the counts (newton_iterations, linear_iterations,
-        // n_stick) and those assert_same_contact_run checks itself
-        let columns: Vec<&str> = a[0].keys().map(|k| k.as_str()).filter(|k| k.starts_with("F_") || k.starts_with("reaction_") || k.starts_with("p_") || k.starts_with("u_")).collect();
-        assert_same_contact_run(what, a, b, &columns, snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
-        return;
-    }
-    let kind = |k: &str| -> &'static str {
-        match k {
-            _ if k.starts_with("reaction_") => "reaction",
-            _ if k.starts_with("p_") => "pressure",
-            _ if k.starts_with("ux_") || k.starts_with("uy_") => "displacement",
-            _ if k.starts_with("l2_error_p") || k.starts_with("l2_norm_p") => "pressure L2",
-            _ if k.starts_with("l2_error_u") || k.starts_with("l2_norm_u") => "displacement L2",
-            "newton_iterations" | "linear_iterations" => "count",
-            "step" | "time" | "dt" | "wall_seconds" => "schedule",
-            _ => panic!("{what}: no scale for column {k}"),
-        }
-    };
-    let mut scale: HashMap<&str, f64> = HashMap::new();
-    for r in a {
-        for (k, v) in r {
-            let s = scale.entry(kind(k)).or_insert(0.0);
-            *s = s.max(v.abs());
-        }
-    }
-    let mut worst = (0.0f64, String::new());
-    for k in a[0].keys().map(|k| k.as_str()) {
-        let family = kind(k);
-        if family == "schedule" {
-            continue;
-        }
-        let tol = if family == "count" { 0.0 } else { 1e-10 * scale[family] };
-        for (ra, rb) in a.iter().zip(b) {
-            let d = (ra[k] - rb[k]).abs() / scale[family].max(1e-300);
-            if d > worst.0 {
-                worst = (d, k.to_string());
-            }
-            assert!((ra[k] - rb[k]).abs() <= tol, "{what}: {k} at step {}: {} against {} (tolerance {tol:e}: 1e-10 of the {family} scale)", ra["step"], ra[k], rb[k]);
-        }
-    }
-    eprintln!("{what}: at most {:.1e} of a physical scale ({})", worst.0, worst.1);
+    // every column but the counts (newton_iterations, linear_iterations,
+    // n_stick) and those assert_same_contact_run checks itself
+    let columns: Vec<&str> = a[0].keys().map(|k| k.as_str()).filter(|k| k.starts_with("F_") || k.starts_with("reaction_") || k.starts_with("p_") || k.starts_with("u_")).collect();
+    assert_same_contact_run(what, a, b, &columns, snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
 }
 
 /// Stop `scene` in step `n` (the hook sends SIGTERM, as a user would),

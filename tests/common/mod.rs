@@ -260,3 +260,57 @@ pub fn assert_same_contact_run(what: &str, a: &[Row], b: &[Row], columns: &[&str
         }
     }
 }
+
+/// The physical scale a column of a run without contact is compared in:
+/// the largest |value| over all the columns of its kind, so that a reaction
+/// along a roller (zero by symmetry) is compared with the load it carries,
+/// not with its own round-off.
+fn linear_kind(column: &str) -> &'static str {
+    match column {
+        _ if column.starts_with("reaction_") || column == "plate_force" => "force",
+        _ if column.starts_with("p_") => "pressure",
+        _ if column.starts_with("ux_") || column.starts_with("uy_") || column == "plate_displacement" => "displacement",
+        _ if column.starts_with("l2_error_p") || column == "l2_norm_p" => "pressure L2",
+        _ if column.starts_with("l2_error_u") || column == "l2_norm_u" => "displacement L2",
+        "newton_iterations" | "linear_iterations" => "count",
+        "step" | "time" | "dt" => "schedule",
+        "wall_seconds" => "wall time",
+        _ => panic!("no physical scale for column {column}"),
+    }
+}
+
+/// Assert that two runs of a linear problem without contact (every step
+/// one direct solve, `-snes_type ksponly`) agree in every column to
+/// `relative` times its physical scale ([`linear_kind`]); the step, time
+/// and dt to `relative` of their own value; the counts exactly (one linear
+/// solve per step, by design); the wall time not at all. A direct solve's
+/// error is round-off, ε κ of the scale, so `relative` is stated by the
+/// caller from the round-off it allows.
+pub fn assert_same_linear_run(what: &str, a: &[Row], b: &[Row], relative: f64) {
+    assert_eq!(a.len(), b.len(), "{what}: {} rows against {}", a.len(), b.len());
+    let mut scale: HashMap<&str, f64> = HashMap::new();
+    for r in a {
+        for (k, v) in r {
+            let s = scale.entry(linear_kind(k)).or_insert(0.0);
+            *s = s.max(v.abs());
+        }
+    }
+    let mut worst = (0.0f64, String::new());
+    for k in a[0].keys().map(|k| k.as_str()) {
+        let kind = linear_kind(k);
+        for (ra, rb) in a.iter().zip(b) {
+            let tol = match kind {
+                "wall time" => continue,
+                "count" => 0.0,
+                "schedule" => relative * ra[k].abs(),
+                _ => relative * scale[kind],
+            };
+            let d = (ra[k] - rb[k]).abs();
+            if kind != "count" && kind != "schedule" && d / scale[kind].max(1e-300) > worst.0 {
+                worst = (d / scale[kind], k.to_string());
+            }
+            assert!(d <= tol, "{what}: {k} at step {}: {} against {} (tolerance {tol:e}: {relative:e} of the {kind} scale)", ra["step"], ra[k], rb[k]);
+        }
+    }
+    eprintln!("{what}: at most {:.1e} of a physical scale ({})", worst.0, worst.1);
+}
