@@ -49,7 +49,17 @@ fn a_mesh_ladder_gives_second_order_richardson_and_marks_the_cheapest_setting() 
     // errors on p: 7.4e-3, 1.8e-3, 4.2e-4 from h = 1/5 to 1/20, and 2.5e-3
     // for Q1/Q1 at 1/10, whose edge displacement is exact to 1e-6)
     assert!(stdout.contains("all outputs within 0.001: h = 1/20 "), "{stdout}");
-    assert!(stdout.contains("ux_edge") && stdout.contains("cheapest within 0.001: h = 1/10 Q1Q1"), "{stdout}");
+    // "Cheapest" is by measured wall time, which the machine's load sets
+    // (h = 1/10 and h = 1/10 Q1Q1 take about 1 s each and run side by side,
+    // jobs = 2): the named setting is the one of least wall time in the
+    // table among those within 0.001 on ux_edge, not a fixed one
+    let within: Vec<&HashMap<String, String>> = table.iter().filter(|r| num(r, "error_ux_edge") < 0.001).collect();
+    assert!(within.len() >= 2, "ux_edge within 0.001: {within:?}");
+    // (the table has the wall time to 0.01 s: a tie there may go either way)
+    let least = within.iter().map(|r| num(r, "wall_seconds")).fold(f64::INFINITY, f64::min);
+    let cheapest: Vec<&str> = within.iter().filter(|r| num(r, "wall_seconds") == least).map(|r| r["setting"].as_str()).collect();
+    let ux = stdout.split("ux_edge").nth(1).unwrap_or_else(|| panic!("{stdout}"));
+    assert!(cheapest.iter().any(|c| ux.contains(&format!("cheapest within 0.001: {c} ("))), "expected one of {cheapest:?} (least wall time within 0.001):\n{stdout}");
     let svg = std::fs::read_to_string(out.join("front.svg")).unwrap();
     assert!(svg.contains("h = 1/10 Q1Q1") && svg.matches("<circle").count() >= 3, "the front labels its points");
     // again: refused without --force or --resume; --resume keeps all four
