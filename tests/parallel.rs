@@ -10,8 +10,8 @@ use std::process::Command;
 /// every column to 1e-8 of its physical scale, so that a reaction along a
 /// roller is compared with the load. Two ranks factor another matrix
 /// ordering and sum the partition's contributions in another order: the
-/// direct solve's round-off, ε κ of the scale (measured at most 1e-13 under
-/// the README's perturbations); a missing or doubled contribution at the
+/// direct solve's round-off, ε κ of the scale (measured at most 3e-13 in the
+/// runs without contact, under the README's round-off perturbations); a missing or doubled contribution at the
 /// partition's interface is 1e-3 of the scale or more.
 fn compare_histories(a: &std::path::Path, b: &std::path::Path) {
     assert_same_linear_run("2 ranks", &history(a), &history(b), 1e-8);

@@ -82,8 +82,8 @@ fn checkpoint_step(out: &Path) -> usize {
 ///   scale (tests/common::assert_same_linear_run: the largest |value| over
 ///   all columns of its kind, so that a reaction zero by symmetry is
 ///   compared with the load). A direct solve's error is
-///   round-off, ε κ of that scale (measured at most 1e-15 under the
-///   README's perturbations, "Testing"); an error of the resume (a lost
+///   round-off, ε κ of that scale (measured at most 3e-13 under the
+///   README's round-off perturbations, "Testing"); an error of the resume (a lost
 ///   state, a wrong dt) is a step's change, 1e-3 of the scale or more. The
 ///   counts are 1 by design (one linear solve per step) and equal;
 /// - with contact, to Newton's tolerance (tests/common), the counts not
@@ -94,7 +94,7 @@ fn checkpoint_step(out: &Path) -> usize {
 ///   error estimate, a difference of two solutions 1e-2 apart (the
 ///   stage's tolerance), which magnifies their round-off 100-fold, over
 ///   80 steps (measured 1e-12 relative on the development machine). A lost
-///   TSAdapt history changes the next dt by tens of %.
+///   TSAdapt history changes the next dt far more (RELIABILITY.md).
 fn same_history(a: &[HashMap<String, f64>], b: &[HashMap<String, f64>], what: &str) {
     if !a[0].contains_key("F_n") {
         assert_same_linear_run(what, a, b, 1e-10);

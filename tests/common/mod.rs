@@ -190,8 +190,9 @@ pub const SMALL_MESH_NODE_SPACING: f64 = 1.0e-3;
 /// How many times Newton's tolerance two converged runs may differ by.
 /// Two runs stop at residuals below atol, possibly one iteration apart: the
 /// state between them is one Newton correction J⁻¹ r, |r| < atol, whose
-/// forces are of the order of |r| (measured: at most 0.05 atol on F_n, under
-/// every perturbation of the README's "Testing"). 10 leaves room for the
+/// forces are of the order of |r| (measured: at most 0.033 atol, on F_n of
+/// force against depth control, under the README's round-off perturbations,
+/// "Testing"). 10 leaves room for the
 /// amplification of J⁻¹ and still fails on any error above 8.4e-6 N/m
 /// (1.4e-7 of the 60 N/m of the reduced scenes).
 pub const NEWTON_BOUND: f64 = 10.0;
