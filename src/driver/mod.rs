@@ -17,7 +17,10 @@
 //! - [`comoving`]: a steady scene (`[steady]`), solved in the indenter's
 //!   frame beside the time loop: the same set-up ([`RunContext::in_frame`])
 //!   and outputs, one SNES solve in place of the [`Stepper`], then
-//!   [`Outputs::record`] with step 1 and `finish` with `(1, time)`.
+//!   [`Outputs::record`] with step 1 and `finish` with `(1, time)`;
+//!   [`frame`](mod@frame): the indenter's frame and the scene it solves,
+//!   pure functions of the scene; [`initial_state`]: a run's start from
+//!   another run's solution (`--guess`, `--initial`).
 
 use std::path::Path;
 use std::rc::Rc;
@@ -30,7 +33,10 @@ use crate::petsc;
 use crate::scene::Scene;
 
 pub mod comoving;
+pub mod edge_bands;
+pub mod frame;
 pub mod hooks;
+pub mod initial_state;
 pub mod measures;
 pub mod memory;
 pub mod outputs;
@@ -100,8 +106,13 @@ pub struct RunSummary {
     /// The forces on the indenter at the last step (None without an
     /// indenter, or when this process took no step).
     pub last_forces: Option<Forces>,
-    /// The mean forces of steady sliding, once detected.
+    /// The forces of steady sliding: detected in a transient run, or
+    /// solved for in the indenter's frame.
     pub steady_forces: Option<Forces>,
+    /// How `steady_forces` were found ("detected", "solved in the
+    /// indenter's frame"), or why a transient run's detector found no
+    /// steady state (None without a detector).
+    pub steady_how: Option<String>,
 }
 
 /// How `run` was asked to run.
@@ -166,7 +177,7 @@ pub fn run(
     if let Some(dir) = options.initial {
         // the comoving state in the laboratory's frame at t = 0, where the
         // indenter's centre is at x = 0 (ξ = x)
-        comoving::start_from(&mut ctx, dir, "--initial")?;
+        initial_state::start_from(&mut ctx, dir, "--initial")?;
     }
     let resume = if options.resume { Some(ctx.resume()?) } else { None };
     let resumed = resume.as_ref().map(|r| &r.state);
@@ -194,6 +205,10 @@ pub fn run(
         wall_seconds,
         last_forces,
         steady_forces: steady.state.as_ref().and_then(|s| Some(Forces { normal: s["F_n"].as_f64()?, shear: s["F_s"].as_f64()? })),
+        steady_how: steady.verdict().map(|v| match v["reason"].as_str() {
+            Some(why) => format!("not steady by its detector ({} m windows): {why}", v["window"]),
+            None => format!("detected: the means over the last {} m of sliding agree within {}", v["window"], v["tolerance"]),
+        }),
     })
 }
 
@@ -274,7 +289,7 @@ pub(crate) fn finish(ctx: &RunContext, outputs: &Outputs, last: (usize, f64), st
         Ok(End::Completed) => "completed",
     };
     let linear = ctx.linear_solver_report();
-    let written = if rank == 0 { outputs.run_json.write_with(status, step, wall, steady.state.as_ref(), linear.as_ref()) } else { Ok(()) };
+    let written = if rank == 0 { outputs.run_json.write_with(status, step, wall, steady.state.as_ref(), steady.verdict().as_ref(), linear.as_ref()) } else { Ok(()) };
     ctx.agreement.check(written, 0)?;
     Ok((step, wall))
 }
