@@ -200,7 +200,7 @@ fn a_steady_run_says_when_the_contact_edges_miss_the_edge_bands() {
 fn the_inflow_condition_makes_fast_sliding_undrained_on_a_short_domain() {
     // On a domain only 20 R long the part of ε_v that is constant along a
     // streamline is cheap: without the inflow condition (ε_v = 0 where the
-    // material enters, driver::comoving::comoving_scene) fast sliding was 3 %
+    // material enters, driver::frame::comoving_scene) fast sliding was 3 %
     // more compliant than the undrained instant. The control: the transient
     // solver's indentation at 1 m/s on the same mesh (3 ms: the gel drains
     // a layer of sqrt(D t) = 0.05 mm, a fortieth of an element).
