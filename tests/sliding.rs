@@ -34,10 +34,11 @@ fn poroelastic_sliding_produces_friction_without_interface_friction() {
 fn sliding_can_stop_at_the_steady_state() {
     // a loose criterion (20 % over 3 mm windows) that the transient meets
     // before the end of the 15 mm path
+    // (configs/slide.toml sets the detector's keys itself: replaced here)
     let s = edit(
         &shortened(&config("slide.toml")),
-        "direction = \"left\"",
-        "direction = \"left\"\nsteady_distance = 0.003\nsteady_tolerance = 0.2\nstop_at_steady = true",
+        "steady_distance = 5.0e-3\nsteady_tolerance = 5.0e-3",
+        "steady_distance = 0.003\nsteady_tolerance = 0.2\nstop_at_steady = true",
     );
     let out = run_scene("slide_stop", &s, 1, &[]);
     let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
