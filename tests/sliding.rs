@@ -34,10 +34,11 @@ fn poroelastic_sliding_produces_friction_without_interface_friction() {
 fn sliding_can_stop_at_the_steady_state() {
     // a loose criterion (20 % over 3 mm windows) that the transient meets
     // before the end of the 15 mm path
+    // (configs/slide.toml sets the detector's keys itself: replaced here)
     let s = edit(
         &shortened(&config("slide.toml")),
-        "direction = \"left\"",
-        "direction = \"left\"\nsteady_distance = 0.003\nsteady_tolerance = 0.2\nstop_at_steady = true",
+        "steady_distance = 5.0e-3\nsteady_tolerance = 5.0e-3",
+        "steady_distance = 0.003\nsteady_tolerance = 0.2\nstop_at_steady = true",
     );
     let out = run_scene("slide_stop", &s, 1, &[]);
     let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
@@ -67,7 +68,7 @@ fn elastic_sliding_produces_no_friction() {
 
 #[test]
 fn the_predictor_saves_newton_iterations_and_changes_nothing_else() {
-    // Newton starts from the last step's trend (src/driver.rs); on the
+    // Newton starts from the last step's trend (src/driver/stepper.rs); on the
     // paper's sliding at R/30 it took 157 iterations against 327 from the
     // last solution, with the same F_s to 4e-9 N/m (BENCHMARKS.md); on this
     // small mesh 82 against 129
@@ -78,9 +79,7 @@ fn the_predictor_saves_newton_iterations_and_changes_nothing_else() {
     let (a, b) = (total(&with), total(&without));
     eprintln!("Newton iterations: {a} with the predictor, {b} without");
     assert!(a < 0.75 * b, "{a} vs {b}");
-    for (r, q) in with.iter().zip(&without) {
-        for k in ["F_s", "F_n", "n_contact"] {
-            assert!((r[k] - q[k]).abs() <= 1e-7 * q["F_n"], "t = {}: {k} {} vs {}", r["time"], r[k], q[k]);
-        }
-    }
+    // the same states, to Newton's tolerance (tests/common): Newton only
+    // starts elsewhere
+    assert_same_contact_run("predictor", &with, &without, &["F_s", "F_n"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
 }

@@ -76,10 +76,9 @@ fn one_and_two_ranks_give_the_same_steady_state() {
     let s = edit(&small_steady(0.7e-3), "direction = \"left\"", "direction = \"left\"\nfriction = 0.2");
     let one = only_row(&run_scene("steady_1rank", &s, 1, &[]));
     let two = only_row(&run_scene("steady_2ranks", &s, 2, &[]));
-    for k in ["F_n", "F_s", "a_left", "a_right", "p_min", "p_max", "n_contact", "reaction_x_bottom"] {
-        let (a, b) = (one[k], two[k]);
-        assert!((a - b).abs() <= 1e-8 * a.abs().max(1e-12), "{k}: {a} on one rank, {b} on two");
-    }
+    // to Newton's tolerance (tests/common): reaction_x_bottom balances F_s,
+    // compared with the force scale, not with its own value
+    assert_same_contact_run("2 ranks", &[one], &[two], &["F_n", "F_s", "p_min", "p_max", "reaction_x_bottom"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
 }
 
 /// A scene made elastic: no fluid keys.
@@ -201,7 +200,7 @@ fn a_steady_run_says_when_the_contact_edges_miss_the_edge_bands() {
 fn the_inflow_condition_makes_fast_sliding_undrained_on_a_short_domain() {
     // On a domain only 20 R long the part of ε_v that is constant along a
     // streamline is cheap: without the inflow condition (ε_v = 0 where the
-    // material enters, driver::comoving::comoving_scene) fast sliding was 3 %
+    // material enters, driver::frame::comoving_scene) fast sliding was 3 %
     // more compliant than the undrained instant. The control: the transient
     // solver's indentation at 1 m/s on the same mesh (3 ms: the gel drains
     // a layer of sqrt(D t) = 0.05 mm, a fortieth of an element).
@@ -227,9 +226,7 @@ fn a_steady_solve_continues_from_a_nearby_velocity_to_the_same_state() {
     let cold = only_row(&run_scene("guess_cold", &small_steady(1.0e-3), 1, &[]));
     let warm_out = run_scene("guess_warm", &small_steady(1.0e-3), 2, &["--guess", first.to_str().unwrap()]);
     let warm = only_row(&warm_out);
-    for k in ["F_n", "F_s", "a_left", "a_right", "p_max"] {
-        assert!((cold[k] - warm[k]).abs() <= 1e-8 * cold[k].abs(), "{k}: {} cold, {} warm", cold[k], warm[k]);
-    }
+    assert_same_contact_run("from a guess", &[cold.clone()], &[warm.clone()], &["F_n", "F_s", "p_max"], snes_atol(GEL_SHEAR_MODULUS, INDENTER_RADIUS), GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
     eprintln!("Newton iterations: {} cold, {} from 0.7 mm/s", cold["newton_iterations"], warm["newton_iterations"]);
     assert!(warm["newton_iterations"] < cold["newton_iterations"]);
     // a transient scene, or a transient run as the guess, is refused
