@@ -254,6 +254,9 @@ velocity = 0.7e-3
         let (m, d) = maps(&s);
         let values: Vec<f64> = (0..node_order(&d).len()).map(|k| (k as f64 * 0.37).sin()).collect();
         let same = transfer(&m, &d, &values, &m, &d);
+        // values of order 1 through shape functions evaluated at nodes
+        // (0 or 1 up to the rounding of the local coordinate) and a density
+        // divided and multiplied by the same share: a few ulps of 1
         assert!(same.iter().zip(&values).all(|(a, b)| (a - b).abs() <= 1e-14), "rounding only");
     }
 }

@@ -64,7 +64,9 @@ fn the_bands_cover_both_edges_and_the_result_is_the_run_on_those_bands() {
     assert_eq!(st["edges_outside_bands"], serde_json::json!([]), "both edges inside the bands");
     // the outermost nodes in contact (reference x = -a_left, a_right give
     // or take the surface's inward displacement, under 0.2 mm here) lie in
-    // the bands, each at least the node gap plus a margin of h_min wide
+    // the bands, each at least 2 h_min wide: the node gap plus the margin
+    // (3 h_min either side, clamped to the fine box's ramps), and more than
+    // the clearance of 1 h_min either side that keeps a band needs
     let b = bands(&auto);
     let inside = |x: f64| b.iter().any(|[lo, hi]| *lo - 2e-4 <= x && x <= *hi + 2e-4);
     assert!(inside(-force(&auto, "a_left")) && inside(force(&auto, "a_right")), "edges {} {} in {b:?}", force(&auto, "a_left"), force(&auto, "a_right"));

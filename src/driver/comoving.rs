@@ -231,15 +231,9 @@ fn agree_on_gaps(world: &SimpleCommunicator, gaps: [Option<[f64; 2]>; 2]) -> [Op
 }
 
 /// Newton's guess on `ctx`'s mesh from `values`, a solution on the mesh of
-/// `mesh_scene` (the same scene on another mesh), in its node order.
+/// `mesh_scene` (this scene but for its bands), in its node order.
 fn load_transferred(ctx: &mut RunContext, mesh_scene: &Scene, values: &[f64]) -> Result<(), Error> {
-    let old_scene = super::frame::comoving_scene(mesh_scene);
-    let old_mesh = crate::mesh::Mesh::new(&old_scene.mesh);
-    let old_dofs = crate::dofs::DofMap::new(&old_scene, &old_mesh, 0, 1);
-    let carried = {
-        let sim = ctx.sim.borrow();
-        crate::transfer::transfer(&old_mesh, &old_dofs, values, &sim.disc.mesh, &sim.disc.dofs)
-    };
+    let carried = super::initial_state::carried(ctx, &mesh_scene.mesh, values)?;
     ctx.load_solution(&carried)
 }
 

@@ -61,9 +61,10 @@ fn same_mesh(mesh: &Mesh, spec: &MeshSpec) -> bool {
 
 /// Values in this discretization's node order from a solution on the mesh
 /// of `spec` (this scene otherwise), interpolated (`crate::transfer`): the
-/// steady solve's edge bands differ from velocity to velocity, and a sweep
-/// chains its velocities. None if the values do not fit that mesh.
-fn carried(ctx: &RunContext, spec: &MeshSpec, values: &[f64]) -> Result<Vec<f64>, String> {
+/// steady solve's edge bands differ from velocity to velocity (and from
+/// pass to pass, `comoving::refine_edges`), and a sweep chains its
+/// velocities. Refused if the values do not fit that mesh.
+pub fn carried(ctx: &RunContext, spec: &MeshSpec, values: &[f64]) -> Result<Vec<f64>, String> {
     let sim = ctx.sim.borrow();
     let mut scene = sim.disc.scene.clone();
     scene.mesh = spec.clone();
