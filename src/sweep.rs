@@ -24,7 +24,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::analytic::Hertz;
-use crate::batch::{half_time, last_profile, mean, nearest, read_base, run_all, slug, variants, Done, Job, Table, Variant, VariantFile};
+use crate::batch::{half_time, last_profile, mean, merge, nearest, read_base, run_all, slug, variants, Done, Job, Table, Variant, VariantFile};
 use crate::config::{self, show, Checker, ConfigError, Refused};
 use crate::output::svg::{Plot, Series, VLine};
 use crate::output::atomic::write_atomically;
@@ -86,6 +86,12 @@ struct SweepFile {
     ratio_at: Option<N>,
     /// Figures to draw (default: the program's usual ones).
     plots: Option<Spanned<Vec<String>>>,
+    /// Changes to the base scene for every case, as a variant's `set`
+    /// (dotted keys): the figure's resolution and time scheme, for example,
+    /// without a scene file of its own.
+    set: Option<Spanned<toml::Table>>,
+    /// transient and relaxation: time steps of the indentation (default 6).
+    indent_steps: Option<Spanned<i64>>,
     /// Runs side by side (default 2: the cores of this machine).
     jobs: Option<Spanned<i64>>,
     /// Variants of the base scene (default: the base scene alone).
@@ -121,6 +127,7 @@ struct Sweep {
     distance: f64,
     steps: usize,
     first_slide_step: Option<f64>,
+    indent_steps: usize,
     plots: Vec<String>,
     jobs: usize,
     variants: Vec<Variant>,
@@ -242,6 +249,7 @@ fn comoving(c: &Checker, f: &SweepFile) -> Result<bool, ConfigError> {
         c.only_for("distance", &f.distance, false, only)?;
         c.only_for("steps", &f.steps, false, only)?;
         c.only_for("first_slide_step", &f.first_slide_step, false, only)?;
+        c.only_for("indent_steps", &f.indent_steps, false, only)?;
         c.only_for("tail", &f.tail, false, only)?;
     }
     Ok(comoving)
@@ -292,6 +300,10 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
             Some(c.number("first_slide_step", h, |h| h > 0.0 && h < most, &format!("in (0, distance/steps = {}) (m)", show(most)))?)
         }
     };
+    let indent_steps = match &f.indent_steps {
+        None => 6,
+        Some(n) => c.integer("indent_steps", n, |n| n >= 1, ">= 1")? as usize,
+    };
     let program = if comoving { Program::Steady { tail: 0.0 } } else { program(c, f, distance, load_span)? };
     let plots = plots(c, f.plots.as_ref(), program, comoving)?;
     if let (true, Some(p)) = (comoving, f.plots.as_ref()) {
@@ -312,7 +324,7 @@ fn validate(c: &Checker, f: &SweepFile) -> Result<Sweep, ConfigError> {
             variants(c, "variant", v)?
         }
     };
-    Ok(Sweep { program, comoving, depths, forces, mesh_depth, mesh_force, velocities, frictions, distance, steps, first_slide_step, plots, jobs, variants })
+    Ok(Sweep { program, comoving, depths, forces, mesh_depth, mesh_force, velocities, frictions, distance, steps, first_slide_step, indent_steps, plots, jobs, variants })
 }
 
 /// The loading program and its keys (each refused under the other program).
@@ -418,7 +430,7 @@ fn case_scene(base: &toml::Table, s: &Sweep, c: &Case) -> Result<(String, Scene)
         st.insert("steps".into(), toml::Value::Integer(steps as i64));
         st
     };
-    let mut stages = vec![stage(t_indent, 6), stage(t_hold, s.steps)];
+    let mut stages = vec![stage(t_indent, s.indent_steps), stage(t_hold, s.steps)];
     if let Some(h) = s.first_slide_step {
         stages[1].insert("spacing".into(), toml::Value::String("geometric".into()));
         stages[1].insert("first_step".into(), toml::Value::Float(h / c.velocity));
@@ -620,7 +632,10 @@ fn build_cases(checker: &Checker, f: &SweepFile, s: &Sweep, base: &toml::Table, 
                     let (text, scene) = case_scene(base, s, &c).map_err(|e| match &f.variant {
                         // the variant made the case's scene, or else the base scene did
                         Some(v) => checker.error(&format!("variant[{vi}]"), v[vi].label.span(), format!("case \"{}\": {e}", c.full_label(s))),
-                        None => checker.error("base", f.base.span(), format!("case \"{}\": {e}", c.full_label(s))),
+                        None => match &f.set {
+                            Some(set) => checker.error("set", set.span(), format!("case \"{}\": {e}", c.full_label(s))),
+                            None => checker.error("base", f.base.span(), format!("case \"{}\": {e}", c.full_label(s))),
+                        },
                     })?;
                     c.material = material_of(&scene);
                     // the coefficient the case really has (a variant may set it)
@@ -634,6 +649,15 @@ fn build_cases(checker: &Checker, f: &SweepFile, s: &Sweep, base: &toml::Table, 
     Ok((cases, scenes))
 }
 
+/// The base scene with the file's `set` applied.
+fn base_scene(c: &Checker, path: &Path, file: &SweepFile) -> Result<toml::Table, ConfigError> {
+    let mut base = read_base(c, path, &file.base)?;
+    if let Some(set) = &file.set {
+        merge(&mut base, set.get_ref()).map_err(|e| c.error("set", set.span(), e))?;
+    }
+    Ok(base)
+}
+
 /// Run a sweep file; returns the output folder.
 /// `force`: overwrite the cases of an earlier sweep in the same folder;
 /// `resume`: keep the cases of an earlier sweep that completed with the
@@ -642,7 +666,7 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool) -> Resu
     let (text, file, what) = config::read_file::<SweepFile>(path, "sweep file")?;
     let c = Checker { text: &text };
     let s = validate(&c, &file).map_err(|e| Refused::new(&what, e))?;
-    let base = read_base(&c, path, &file.base).map_err(|e| Refused::new(&what, e))?;
+    let base = base_scene(&c, path, &file).map_err(|e| Refused::new(&what, e))?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or("sweep".into())));
     let (mut cases, scenes) = build_cases(&c, &file, &s, &base, &out).map_err(|e| Refused::new(&what, e))?;
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
@@ -993,7 +1017,7 @@ mod tests {
             let (text, file, what) = config::read_file::<SweepFile>(&p, "sweep file").unwrap();
             let c = Checker { text: &text };
             let s = validate(&c, &file).unwrap_or_else(|e| panic!("{what}: {e}"));
-            let base = read_base(&c, &p, &file.base).unwrap_or_else(|e| panic!("{what}: {e}"));
+            let base = base_scene(&c, &p, &file).unwrap_or_else(|e| panic!("{what}: {e}"));
             let (cases, _) = build_cases(&c, &file, &s, &base, Path::new("unused")).unwrap_or_else(|e| panic!("{what}: {e}"));
             assert!(!cases.is_empty(), "{what}");
         }

@@ -81,6 +81,8 @@ fn a_bad_study_file_is_refused_before_anything_runs() {
         ("at = 20.4\n", "", "line 2: `at`: is required for measure = \"at\""),
         ("\"mesh.h_min\" = 0.2", "\"mesh.h_min\" = -0.2", "line 8: `setting[0]`: \"h = 1/5\": `mesh.h_min`"),
         ("label = \"h = 1/20\"", "label = \"h = 1/10\"", "line 16: `setting[2].label`: labels must be distinct"),
+        ("\"ux_edge\"]", "\"curve:\"]", "line 4: `outputs`: value \"curve:\" is not allowed: a history column, \"p_max\", \"t_half:COLUMN\", \"ratio:COLUMN\" or \"curve:COLUMN[@X]\""),
+        ("\"ux_edge\"]", "\"ratio:ux_edge\"]", "line 4: `hold_start`: is required for a t_half or ratio output (s)"),
     ] {
         let text = edit(LADDER, edit_from, edit_to);
         std::fs::write(dir.join("study.toml"), text).unwrap();
@@ -95,4 +97,54 @@ fn a_bad_study_file_is_refused_before_anything_runs() {
     let o = porocontact(1, &["study", dir.join("study.toml").to_str().unwrap(), "--out", out.to_str().unwrap(), "--tol", "-1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--tol -1"));
+}
+
+#[test]
+fn a_curve_output_is_compared_point_by_point_with_its_richardson_curve() {
+    // the whole history p_centre(t) of Mandel's problem as one output, on
+    // three meshes with the same time steps (a spatial ladder)
+    let dir = workdir("study_curve");
+    std::fs::write(dir.join("mandel.toml"), config("mandel.toml")).unwrap();
+    let study = "base = \"mandel.toml\"\nmeasure = \"at\"\nat = 20.4\noutputs = [\"curve:p_centre@time\", \"ratio:p_centre\"]\nhold_start = 1.0\nreference = \"richardson\"\njobs = 2\n\
+[[setting]]\nlabel = \"h = 1/5\"\nh = 0.2\nset = { \"mesh.h_min\" = 0.2 }\n\
+[[setting]]\nlabel = \"h = 1/10\"\nh = 0.1\nset = { \"mesh.h_min\" = 0.1 }\n\
+[[setting]]\nlabel = \"h = 1/20\"\nh = 0.05\n";
+    std::fs::write(dir.join("study.toml"), study).unwrap();
+    let out = dir.join("out");
+    let o = porocontact(1, &["study", dir.join("study.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}\n{stdout}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("Richardson point by point"), "{stdout}");
+    let table = rows(&std::fs::read_to_string(out.join("study.csv")).unwrap());
+    assert_eq!(table.len(), 3);
+    let num = |r: &HashMap<String, String>, k: &str| -> f64 { r[k].parse().unwrap() };
+    // a convergent discretization: each halving of h brings the curve
+    // nearer the limit
+    let e: Vec<f64> = table.iter().map(|r| num(r, "error_curve:p_centre@time")).collect();
+    assert!(e[0] > e[1] && e[1] > e[2] && e[2] > 0.0, "curve errors {e:?}");
+    // the error is the largest deviation from the reference curve relative
+    // to the curve's largest |p|: recomputed here from the finest run's
+    // history, to the prints' rounding (the reference with 11 digits,
+    // study.csv's errors with 5)
+    let reference: Vec<(f64, f64)> = std::fs::read_to_string(out.join("reference_curve_p_centre_time.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (t, p) = l.split_once(',').unwrap();
+            (t.parse().unwrap(), p.parse().unwrap())
+        })
+        .collect();
+    assert!(reference.len() > 10, "{} points", reference.len());
+    let hist = history(&out.join("h_1_20").join("out"));
+    let mine = |t: f64| hist.iter().find(|r| (r["time"] - t).abs() <= 1e-9 * t).map(|r| r["p_centre"]).unwrap();
+    let scale = reference.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+    let worst = reference.iter().map(|&(t, p)| (mine(t) - p).abs()).fold(0.0, f64::max) / scale;
+    assert!((worst - e[2]).abs() <= 5e-5 * e[2] + 1e-10, "recomputed {worst:e}, study {:e}", e[2]);
+    // the ratio output: p_centre at the step nearest t = 20.4 s over its
+    // value at the last step by t = 1 s
+    let near = hist.iter().min_by(|a, b| (a["time"] - 20.4).abs().total_cmp(&(b["time"] - 20.4).abs())).unwrap()["p_centre"];
+    let start = hist.iter().filter(|r| r["time"] <= 1.0 + 1e-12).last().unwrap()["p_centre"];
+    let ratio = num(&table[2], "ratio:p_centre");
+    assert!((ratio - near / start).abs() <= 1e-8 * ratio, "ratio {ratio} against {}", near / start);
 }

@@ -20,6 +20,9 @@ use crate::output::atomic::write_atomically;
 use crate::scene::{Scene, SceneError};
 use crate::Error;
 
+mod curve;
+use curve::Curve;
+
 /// The file's layer: field names are the keys, values keep their place in
 /// the file for the error messages.
 #[derive(Deserialize)]
@@ -34,8 +37,12 @@ struct StudyFile {
     tail: Option<Spanned<f64>>,
     at: Option<Spanned<f64>>,
     /// The key outputs: history columns, "p_max" (the peak contact pressure
-    /// of the last profile), or "t_half:COLUMN" (when COLUMN has done half
-    /// of its change since time `hold_start`).
+    /// of the last profile), "t_half:COLUMN" (when COLUMN has done half
+    /// of its change since time `hold_start`), "ratio:COLUMN" (its measured
+    /// value over its value at `hold_start`) or "curve:COLUMN" (the whole
+    /// curve of COLUMN against the sliding distance u_s, or against X with
+    /// "curve:COLUMN@X"; its error is the largest deviation from the
+    /// reference curve relative to the reference's largest magnitude).
     outputs: Spanned<Vec<String>>,
     hold_start: Option<Spanned<f64>>,
     /// "richardson" (from the three settings with the smallest `h`) or the
@@ -56,6 +63,7 @@ struct StudyFile {
 struct Study {
     measure: Measure,
     outputs: Vec<String>,
+    kinds: Vec<Output>,
     hold_start: f64,
     reference: String,
     tol: f64,
@@ -63,6 +71,41 @@ struct Study {
     variants: Vec<Variant>,
     /// The refinement parameter of each setting.
     h: Vec<Option<f64>>,
+}
+
+/// What one output takes from a run.
+#[derive(Clone, Debug, PartialEq)]
+enum Output {
+    Column(String),
+    PeakPressure,
+    HalfTime(String),
+    Ratio(String),
+    Curve { y: String, x: String },
+}
+
+impl Output {
+    fn parse(o: &str) -> Option<Output> {
+        let named = |c: &str| (!c.is_empty()).then(|| c.to_string());
+        Some(if o == "p_max" {
+            Output::PeakPressure
+        } else if let Some(c) = o.strip_prefix("t_half:") {
+            Output::HalfTime(named(c)?)
+        } else if let Some(c) = o.strip_prefix("ratio:") {
+            Output::Ratio(named(c)?)
+        } else if let Some(c) = o.strip_prefix("curve:") {
+            let (y, x) = c.split_once('@').unwrap_or((c, "u_s"));
+            Output::Curve { y: named(y)?, x: named(x)? }
+        } else {
+            Output::Column(named(o)?)
+        })
+    }
+}
+
+/// A reference: a number, or a whole curve.
+#[derive(Clone, Debug)]
+enum Reference {
+    Value(f64),
+    Curve(Curve),
 }
 
 #[derive(Clone, Copy)]
@@ -78,6 +121,10 @@ struct Row {
     label: String,
     h: Option<f64>,
     values: Vec<f64>,
+    /// The curve of each "curve:" output (None for the others).
+    curves: Vec<Option<Curve>>,
+    /// The relative error of each output, once the reference is known.
+    errors: Vec<f64>,
     unknowns: f64,
     newton: f64,
     linear: f64,
@@ -102,9 +149,16 @@ fn validate(c: &Checker, f: &StudyFile, tol_cli: Option<f64>) -> Result<Study, C
     if outputs.is_empty() {
         return c.err("outputs", f.outputs.span(), "must name at least one output".into());
     }
+    let mut kinds = Vec::new();
+    for o in &outputs {
+        match Output::parse(o) {
+            Some(k) => kinds.push(k),
+            None => return c.err("outputs", f.outputs.span(), format!("value \"{o}\" is not allowed: a history column, \"p_max\", \"t_half:COLUMN\", \"ratio:COLUMN\" or \"curve:COLUMN[@X]\"")),
+        }
+    }
     let hold_start = match &f.hold_start {
         Some(t) => c.number("hold_start", t, |_| true, "a finite time (s)")?,
-        None if outputs.iter().any(|o| o.starts_with("t_half:")) => return c.err("hold_start", f.outputs.span(), "is required for a t_half output (s)".into()),
+        None if kinds.iter().any(|k| matches!(k, Output::HalfTime(_) | Output::Ratio(_))) => return c.err("hold_start", f.outputs.span(), "is required for a t_half or ratio output (s)".into()),
         None => 0.0,
     };
     let tol = match &f.tol {
@@ -127,10 +181,12 @@ fn validate(c: &Checker, f: &StudyFile, tol_cli: Option<f64>) -> Result<Study, C
     if reference != "richardson" && !variants.iter().any(|v| v.label == reference) {
         return c.err("reference", f.reference.span(), format!("value \"{reference}\" is not allowed: must be \"richardson\" or one of the setting labels"));
     }
-    Ok(Study { measure, outputs, hold_start, reference, tol: tol_cli.unwrap_or(tol), jobs, variants, h })
+    Ok(Study { measure, outputs, kinds, hold_start, reference, tol: tol_cli.unwrap_or(tol), jobs, variants, h })
 }
 
-fn measure_run(out: &Path, outputs: &[String], m: Measure, hold_start: f64) -> Option<Vec<f64>> {
+/// The outputs of one finished run: a value per output, and the curve of
+/// each curve output (whose value is the curve's largest magnitude).
+fn measure_run(out: &Path, kinds: &[Output], m: Measure, hold_start: f64) -> Option<(Vec<f64>, Vec<Option<Curve>>)> {
     let h = Table::read(&out.join("history.csv"))?;
     let rows: Vec<&Vec<f64>> = match m {
         Measure::Last => vec![h.rows.last()?],
@@ -144,19 +200,34 @@ fn measure_run(out: &Path, outputs: &[String], m: Measure, hold_start: f64) -> O
         }
     };
     let mut v = Vec::new();
-    for o in outputs {
-        v.push(if o == "p_max" {
-            let p = Table::read(&last_profile(&out.join("contact"))?)?;
-            let c = p.col("contact_pressure")?;
-            p.rows.iter().map(|r| r[c]).fold(f64::NAN, f64::max)
-        } else if let Some(col) = o.strip_prefix("t_half:") {
-            half_time(&h.series("time", col), hold_start)
-        } else {
-            let c = h.col(o)?;
-            mean(&rows, c)
+    let mut curves = Vec::new();
+    for k in kinds {
+        let mut c = None;
+        v.push(match k {
+            Output::PeakPressure => {
+                let p = Table::read(&last_profile(&out.join("contact"))?)?;
+                let c = p.col("contact_pressure")?;
+                p.rows.iter().map(|r| r[c]).fold(f64::NAN, f64::max)
+            }
+            Output::HalfTime(col) => half_time(&h.series("time", col), hold_start),
+            Output::Ratio(col) => {
+                let (ct, cy) = (h.col("time")?, h.col(col)?);
+                let start = h.rows.iter().rfind(|r| r[ct] <= hold_start * (1.0 + 1e-12))?;
+                mean(&rows, cy) / start[cy]
+            }
+            Output::Curve { y, x } => {
+                h.col(x)?;
+                h.col(y)?;
+                let curve = curve::increasing(&h.series(x, y));
+                let scale = curve.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+                c = Some(curve);
+                scale
+            }
+            Output::Column(col) => mean(&rows, h.col(col)?),
         });
+        curves.push(c);
     }
-    Some(v)
+    Some((v, curves))
 }
 
 /// Richardson extrapolation from three values at sizes h1 < h2 < h3 (any
@@ -234,11 +305,14 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli
         let run: serde_json::Value = std::fs::read_to_string(job_out.join("run.json")).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default();
         let hist = Table::read(&job_out.join("history.csv"));
         let sum = |c: &str| hist.as_ref().and_then(|h| h.col(c).map(|k| h.rows.iter().map(|r| r[k]).sum::<f64>())).unwrap_or(f64::NAN);
-        let values = if d.completed { measure_run(&job_out, &f.outputs, f.measure, f.hold_start) } else { None };
+        let measured = if d.completed { measure_run(&job_out, &f.kinds, f.measure, f.hold_start) } else { None };
+        let (values, curves) = measured.unwrap_or_else(|| (vec![f64::NAN; f.outputs.len()], vec![None; f.outputs.len()]));
         let row = Row {
             label: jobs[i].label.clone(),
             h: f.h[i],
-            values: values.unwrap_or_else(|| vec![f64::NAN; f.outputs.len()]),
+            values,
+            curves,
+            errors: Vec::new(),
             unknowns: run["unknowns"]["total"].as_f64().unwrap_or(f64::NAN),
             newton: sum("newton_iterations"),
             linear: sum("linear_iterations"),
@@ -259,7 +333,13 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli
     // back to the file's order
     rows.sort_by_key(|r| f.variants.iter().position(|v| v.label == r.label));
     let (reference, note) = reference_values(&f, &rows);
-    let report = write_report(&out, &f.outputs, &rows, &reference, &note, f.tol)?;
+    let errs = errors(&rows, &reference);
+    for (r, e) in rows.iter_mut().zip(errs) {
+        r.errors = e;
+    }
+    write_reference_curves(&out, &f.outputs, &reference)?;
+    let scalar: Vec<f64> = reference.iter().map(|r| match r { Reference::Value(v) => *v, Reference::Curve(c) => c.iter().map(|p| p.1.abs()).fold(0.0, f64::max) }).collect();
+    let report = write_report(&out, &f.outputs, &rows, &scalar, &note, f.tol)?;
     println!("{report}");
     let failed = rows.iter().filter(|r| r.status != "completed").count();
     if failed > 0 {
@@ -268,37 +348,93 @@ pub fn run(path: &Path, out: Option<PathBuf>, force: bool, resume: bool, tol_cli
     Ok(out)
 }
 
-/// The reference value of each output, and how it was obtained.
-fn reference_values(f: &Study, rows: &[Row]) -> (Vec<f64>, Vec<String>) {
+/// The reference of each output, and how it was obtained.
+fn reference_values(f: &Study, rows: &[Row]) -> (Vec<Reference>, Vec<String>) {
     let k = f.outputs.len();
     if f.reference != "richardson" {
         let r = rows.iter().find(|r| r.label == f.reference).expect("validated");
-        return (r.values.clone(), vec![format!("the setting \"{}\"", r.label); k]);
+        let refs = (0..k).map(|j| match &r.curves[j] {
+            Some(c) => Reference::Curve(c.clone()),
+            None => Reference::Value(r.values[j]),
+        });
+        return (refs.collect(), vec![format!("the setting \"{}\"", r.label); k]);
     }
     let mut ladder: Vec<&Row> = rows.iter().zip(&f.h).filter(|(_, h)| h.is_some()).map(|(r, _)| r).collect();
     ladder.sort_by(|a, b| a.h.unwrap().total_cmp(&b.h.unwrap()));
     let three = &ladder[..3];
     let h = [three[0].h.unwrap(), three[1].h.unwrap(), three[2].h.unwrap()];
-    let mut values = Vec::new();
+    let labels = format!("{}, {}, {}", three[0].label, three[1].label, three[2].label);
+    let not_asymptotic = format!("the finest setting {} (the three finest are not in the asymptotic range: no Richardson)", three[0].label);
+    let mut refs = Vec::new();
     let mut notes = Vec::new();
     for j in 0..k {
+        if let [Some(c0), Some(c1), Some(c2)] = [&three[0].curves[j], &three[1].curves[j], &three[2].curves[j]] {
+            let all: Vec<&Curve> = rows.iter().filter_map(|r| r.curves[j].as_ref()).collect();
+            let grid = curve::common_grid(c0, &all);
+            match curve::richardson(h, [c0, c1, c2], &grid) {
+                Some((c, p)) => {
+                    refs.push(Reference::Curve(c));
+                    notes.push(format!("Richardson point by point from {labels} (observed order {p:.2} of the largest differences)"));
+                }
+                None => {
+                    refs.push(Reference::Curve(grid.iter().filter_map(|&x| Some((x, curve::at(c0, x)?))).collect()));
+                    notes.push(not_asymptotic.clone());
+                }
+            }
+            continue;
+        }
         let v = [three[0].values[j], three[1].values[j], three[2].values[j]];
         match richardson(h, v) {
             Some((x, p)) => {
-                values.push(x);
-                notes.push(format!("Richardson from {}, {}, {} (observed order {p:.2})", three[0].label, three[1].label, three[2].label));
+                refs.push(Reference::Value(x));
+                notes.push(format!("Richardson from {labels} (observed order {p:.2})"));
             }
             None => {
-                values.push(v[0]);
-                notes.push(format!("the finest setting {} (the three finest are not in the asymptotic range: no Richardson)", three[0].label));
+                refs.push(Reference::Value(v[0]));
+                notes.push(not_asymptotic.clone());
             }
         }
     }
-    (values, notes)
+    (refs, notes)
 }
 
+/// Each row's relative error in each output: |value - reference| /
+/// |reference|, or a curve's largest deviation relative to the reference
+/// curve's largest magnitude.
+fn errors(rows: &[Row], reference: &[Reference]) -> Vec<Vec<f64>> {
+    rows.iter()
+        .map(|r| {
+            reference
+                .iter()
+                .enumerate()
+                .map(|(j, rf)| match (rf, &r.curves[j]) {
+                    (Reference::Curve(c), Some(mine)) => curve::max_deviation(mine, c),
+                    (Reference::Curve(_), None) => f64::NAN,
+                    (Reference::Value(v), _) => ((r.values[j] - v) / v).abs(),
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The reference curves, one CSV each (reference_curve_COLUMN.csv).
+fn write_reference_curves(out: &Path, outputs: &[String], reference: &[Reference]) -> std::io::Result<()> {
+    for (o, r) in outputs.iter().zip(reference) {
+        if let Reference::Curve(c) = r {
+            let mut csv = String::from("x,y\n");
+            for (x, y) in c {
+                csv.push_str(&format!("{x:.10e},{y:.10e}\n"));
+            }
+            write_atomically(&out.join(format!("reference_{}.csv", slug(o))), csv.as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+/// study.csv, reference.csv, front.svg and summary.txt; `reference` holds
+/// a number per output (a curve's largest magnitude).
 fn write_report(out: &Path, outputs: &[String], rows: &[Row], reference: &[f64], notes: &[String], tol: f64) -> std::io::Result<String> {
-    let err = |r: &Row, j: usize| ((r.values[j] - reference[j]) / reference[j]).abs();
+    let err = |r: &Row, j: usize| r.errors[j];
     let mut csv = String::from("setting,h");
     for o in outputs {
         csv.push_str(&format!(",{o},error_{o}"));
