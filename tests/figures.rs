@@ -45,8 +45,18 @@ fn frictionless_shear_force_relaxes_to_zero_much_faster_than_the_normal_force() 
     let (out, rows) = sweep(
         "fig7",
         "relax.toml",
-        "program = \"relaxation\"\ndepths = [3.0e-3]\nvelocities = [6.0e-4, 5.0e-1]\ndistance = 2.0e-3\nsteps = 8\nhold = 1.0e6\nhold_steps = 30\n",
+        "program = \"relaxation\"\ndepths = [3.0e-3]\nvelocities = [6.0e-4, 5.0e-1]\ndistance = 2.0e-3\nsteps = 8\nhold = 1.0e6\nhold_steps = 30\n\
+         indent_steps = 3\nset = { \"solver.options\" = \"-ts_type bdf -ts_bdf_order 2\" }\n",
     );
+    // the figures' path (configs/sweep_fig7.toml): the sweep's `set` and
+    // `indent_steps` reach every case, BDF2 with 3 + 8 + 30 steps
+    for case in ["un3.000mm_v6.0000e-4", "un3.000mm_v5.0000e-1"] {
+        let scene = std::fs::read_to_string(out.join(case).join("scene.toml")).unwrap();
+        assert!(scene.contains("-ts_type bdf -ts_bdf_order 2"), "{case}: {scene}");
+        let h = history(&out.join(case).join("out"));
+        assert_eq!(h.iter().filter(|r| r["time"] <= 0.3 * (1.0 + 1e-9)).count(), 3, "{case}: indentation steps");
+        assert_eq!(h.len(), 3 + 8 + 30, "{case}: steps");
+    }
     for r in &rows {
         let (fs, fn_) = (num(r, "Fs_ratio"), num(r, "Fn_ratio"));
         let (ts, tn) = (num(r, "Fs_t_half"), num(r, "Fn_t_half"));

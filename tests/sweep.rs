@@ -14,7 +14,10 @@ fn a_velocity_sweep_finds_the_friction_peak_and_draws_it() {
     std::fs::write(dir.join("base.toml"), small_base()).unwrap();
     std::fs::write(
         dir.join("sweep.toml"),
-        "base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [5.0e-5, 7.0e-4, 1.0e-1]\ndistance = 0.01\nsteps = 10\ntail = 0.004\nmethod = \"transient\"\n",
+        // the path of the F_s(u_s) figures (configs/sweep_fig3c.toml): BDF2 and
+        // a surface layer of rows, set for every case by the sweep file
+        "base = \"base.toml\"\ndepths = [3.0e-3]\nvelocities = [5.0e-5, 7.0e-4, 1.0e-1]\ndistance = 0.01\nsteps = 10\ntail = 0.004\nmethod = \"transient\"\n\
+         set = { \"solver.options\" = \"-ts_type bdf -ts_bdf_order 2\", \"mesh.surface_h\" = 5.0e-4 }\n",
     )
     .unwrap();
     let out = dir.join("out");
@@ -28,6 +31,10 @@ fn a_velocity_sweep_finds_the_friction_peak_and_draws_it() {
     let rows: Vec<Vec<&str>> = table.lines().skip(1).map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 3);
     assert!(rows.iter().all(|r| r[col("status")] == "completed"));
+    for case in ["un3.000mm_v5.0000e-5", "un3.000mm_v7.0000e-4", "un3.000mm_v1.0000e-1"] {
+        let scene = std::fs::read_to_string(out.join(case).join("scene.toml")).unwrap();
+        assert!(scene.contains("-ts_type bdf -ts_bdf_order 2") && scene.contains("surface_h = 0.0005"), "{case}: {scene}");
+    }
     let fs: Vec<f64> = rows.iter().map(|r| r[col("F_s")].parse().unwrap()).collect();
     // non-monotonic in V_s: the middle velocity resists most (measured
     // 0.62, 1.17, 0.23 N/m on this coarse mesh)
@@ -104,6 +111,9 @@ fn a_bad_sweep_file_is_refused_before_anything_runs() {
         ("[[variant]]\nlabel = \"w\"\nunset = [\"mesh.nothing\"]\n", "`mesh.nothing`"),
         ("[[variant]]\nlabel = \"w\"\n[[variant]]\nlabel = \"w\"\n", "line 11: `variant[1].label`: labels must be distinct"),
         ("mesh_depth = 3e-3\n", "line 8: `mesh_depth`: is only for steady sliding solved in the indenter's frame under depth control"),
+        ("set = { \"mesh.h_min\" = -1.0 }\n", "line 8: `set`: case \"u_n = 3.00 mm, V_s = 1.0000e0 mm/s\": `mesh.h_min`"),
+        ("set = { \"material.shear_modulus.x\" = 1.0 }\n", "line 8: `set`: `material.shear_modulus.x`: `shear_modulus` is not a table in the base scene"),
+        ("indent_steps = 0\n", "line 8: `indent_steps`: value 0 is not allowed: must be >= 1"),
     ] {
         let body = format!("base = \"base.toml\"\ndepths = [3e-3]\nvelocities = [1e-3]\ndistance = 0.01\nsteps = 10\ntail = 0.004\nmethod = \"transient\"\n{text}");
         std::fs::write(dir.join("sweep.toml"), body).unwrap();
