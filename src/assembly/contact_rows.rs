@@ -1,0 +1,194 @@
+//! The contact rows: at each contact node the force of the indenter on the
+//! substrate, the normal and tangential complementarity rows (the kernels
+//! of `physics::contact`), and the rows that couple the nodes to the
+//! depth under force control or to their pressure in a sealed contact.
+
+use super::{Discretization, Frame};
+use crate::dofs::NONE;
+use crate::petsc::{self, Vector};
+use crate::physics::contact;
+
+/// The state of one contact node at a solution.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactState {
+    pub x: [f64; 2],
+    pub lambda: f64,
+    /// Tangential multiplier (0 when frictionless), N/m.
+    pub lambda_t: f64,
+    pub gap: f64,
+    pub active: bool,
+    /// Sticking (true) or slipping/open, for frictional contact.
+    pub stick: bool,
+    /// The contact force on the substrate, N/m.
+    pub force: [f64; 2],
+    pub weight: f64,
+}
+
+impl Discretization {
+    /// The state of this rank's contact nodes at time t for gathered values u.
+    pub fn contact_states(&self, t: f64, dt: f64, u: &[f64], old: &[f64]) -> Vec<ContactState> {
+        (0..self.contact.len()).map(|k| self.contact_node(k, t, dt, u, old).0).collect()
+    }
+
+    /// The contact kernel at node k: the node's state, and its residual
+    /// entries and Jacobian block (rows and columns in `dofs` order).
+    /// `old` holds the gathered state at the start of the step (for the
+    /// slip increment, measured relative to the indenter).
+    fn contact_node(&self, k: usize, t: f64, dt: f64, u: &[f64], old: &[f64]) -> (ContactState, [f64; 4], [f64; 16]) {
+        let ind = self.scene.indenter.as_ref().expect("contact needs an indenter");
+        let circle = self.circle_at(t, u).unwrap();
+        let cn = &self.contact[k];
+        let val = |v: &[f64], i: u32| if i == u32::MAX || v.is_empty() { 0.0 } else { v[i as usize] };
+        let x = [cn.x_ref[0] + val(u, cn.gather[0]), cn.x_ref[1] + val(u, cn.gather[1])];
+        let (lambda, lambda_t) = (val(u, cn.gather[2]), val(u, cn.gather[3]));
+        let gd = circle.gap_and_derivatives(x);
+        let ncp = contact::normal_ncp(lambda, &gd, ind.complementarity);
+        let fr = contact::contact_force(&circle, x, lambda, lambda_t);
+        let mut res = [-fr.f[0], -fr.f[1], ncp.residual, 0.0];
+        let mut jac = [
+            -fr.df_du[0][0], -fr.df_du[0][1], -fr.df_dlambda_n[0], -fr.df_dlambda_t[0],
+            -fr.df_du[1][0], -fr.df_du[1][1], -fr.df_dlambda_n[1], -fr.df_dlambda_t[1],
+            ncp.d_u[0], ncp.d_u[1], ncp.d_lambda_n, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+        ];
+        let mut stick = false;
+        if cn.dofs[3] != NONE {
+            let params = contact::FrictionParams { mu: ind.friction, c_n: ind.complementarity, c_t: ind.complementarity_tangential };
+            let f = match self.frame {
+                Frame::Lab => {
+                    let du = [val(u, cn.gather[0]) - val(old, cn.gather[0]), val(u, cn.gather[1]) - val(old, cn.gather[1])];
+                    let c_old = ind.centre_at(t - dt, self.scene.mesh.y[1], self.indenter_depth(old).unwrap_or(ind.depth.value(t - dt)));
+                    match ind.elastic_slip {
+                        None => contact::friction_ncp(lambda, lambda_t, &circle, x, du, c_old, &params),
+                        // the elastic slip at the step's start, from its multipliers
+                        Some(gamma_crit) => {
+                            let gamma_old = contact::elastic_slip_of(val(old, cn.gather[2]), val(old, cn.gather[3]), ind.friction, gamma_crit);
+                            contact::elastic_stick_ncp(lambda, lambda_t, &circle, x, du, c_old, gamma_old, gamma_crit, &params)
+                        }
+                    }
+                }
+                // the substrate streams past at -vx: its slip along t is
+                // -vx t_x (to first order in the strain), and the friction
+                // force on it points the other way (`steady_slip_ncp`)
+                Frame::Comoving { vx, .. } => {
+                    let sigma = (vx * circle.tangent(x)[0]).signum();
+                    contact::steady_slip_ncp(lambda, lambda_t, &circle, x, sigma, &params)
+                }
+            };
+            res[3] = f.residual;
+            jac[12..16].copy_from_slice(&[f.d_u[0], f.d_u[1], f.d_lambda_n, f.d_lambda_t]);
+            stick = matches!(f.state, contact::FrictionState::Stick);
+        }
+        let state = ContactState { x, lambda, lambda_t, gap: gd.g, active: ncp.active, stick, force: fr.f, weight: cn.weight };
+        (state, res, jac)
+    }
+
+    /// Contact: at each surface node, the force λ_n n + λ_t t on the
+    /// substrate (an external force, so R_u -= f), the min-NCP row for λ_n
+    /// and the Coulomb row for λ_t. Entries are appended (after the element
+    /// ones), in `contact` order, indices `dofs`.
+    pub fn assemble_contact(&self, time: f64, dt: f64, u: &[f64], old: &[f64], mut residual: Option<&mut Vec<f64>>, mut jacobian: Option<&mut Vec<f64>>) {
+        if self.circle(time).is_none() || (residual.is_none() && jacobian.is_none()) {
+            return;
+        }
+        for k in 0..self.contact.len() {
+            let (state, res, jac) = self.contact_node(k, time, dt, u, old);
+            if let Some(r) = residual.as_deref_mut() {
+                r.extend_from_slice(&res);
+            }
+            if let Some(j) = jacobian.as_deref_mut() {
+                j.extend_from_slice(&jac);
+            }
+            if self.depth_unknown.is_some() {
+                let (r, j) = force_control_entries(&res, &jac);
+                if let Some(rv) = residual.as_deref_mut() {
+                    rv.push(r);
+                }
+                if let Some(jv) = jacobian.as_deref_mut() {
+                    jv.extend_from_slice(&j);
+                }
+            }
+            if let Some((_, at)) = self.contact[k].drain {
+                let val = |i: u32| u.get(i as usize).copied().unwrap_or(0.0);
+                let (r, j) = drainage_entries(state.active, val(at[0]), val(at[1]));
+                if let Some(rv) = residual.as_deref_mut() {
+                    rv.extend_from_slice(&r);
+                }
+                if let Some(jv) = jacobian.as_deref_mut() {
+                    jv.extend_from_slice(&j);
+                }
+            }
+        }
+    }
+
+    /// Under force control, Newton's start must touch the substrate: with
+    /// the indenter at or above the flat surface (depth ≤ 0) no node is in
+    /// contact, nothing depends on the depth, and the Jacobian is singular
+    /// in its column. The guess is then moved down to the depth at which
+    /// the surface nodes within one element of the centre touch,
+    /// h_min² / (2R); Newton finds the force balance from there. A guess in
+    /// contact (every step after the first) is left alone.
+    pub fn seed_depth(&self, x: &mut Vector) -> petsc::Result<()> {
+        let (Some((g, _)), Some(ind)) = (self.depth_unknown, self.scene.indenter.as_ref()) else { return Ok(()) };
+        if !self.dofs.owns(g) {
+            return Ok(());
+        }
+        let i = g as usize - self.dofs.rank_start[self.dofs.rank];
+        let mut a = x.write()?;
+        if a[i] <= 0.0 {
+            a[i] = self.scene.mesh.h_min * self.scene.mesh.h_min / (2.0 * ind.radius);
+        }
+        Ok(())
+    }
+}
+
+/// A contact node's share of the force balance under force control, from
+/// its residual entries `res` and Jacobian block `jac` (rows and columns
+/// [u_x, u_y, λ_n, λ_t], as `contact_node` returns them).
+///
+/// The depth row is R_d = F_n - F(t) with F_n = -Σ f_sub,y: the node adds
+/// -f_y, which is its u_y residual entry res[1] (R_u -= f_sub), and that
+/// row's derivatives. Every contact quantity depends on the node's
+/// position relative to the centre, x - c, and on its displacement
+/// increment relative to the centre's, (u - u_old) - (c - c_old); the
+/// centre is c = (.., top + R - depth), so ∂/∂depth = -∂/∂c_y = +∂/∂u_y:
+/// the depth column of the node's rows is its u_y column, exactly.
+///
+/// Returns the residual entry for the depth row and the Jacobian values in
+/// `coo_pattern` order: the node's four rows against the depth, then the
+/// depth row against u_x, u_y, λ_n, λ_t and the depth.
+fn force_control_entries(res: &[f64; 4], jac: &[f64; 16]) -> (f64, [f64; 9]) {
+    let depth_col = [jac[1], jac[5], jac[9], jac[13]];
+    (res[1], [depth_col[0], depth_col[1], depth_col[2], depth_col[3], jac[4], jac[5], jac[6], jac[7], jac[5]])
+}
+
+/// A sealed contact at one surface pressure node: zero flux while the node
+/// is in contact, p = 0 while it is free, switching with the contact set
+/// of the normal NCP (`active`: λ_n - c_n g > 0), so the two agree at
+/// every Newton iterate.
+///
+/// The drained top has no pressure unknown; a sealed one keeps it at the
+/// nodes the indenter can reach, with a drainage multiplier q: the flux
+/// that leaves through the surface, added to the node's mass-balance row
+/// (in that row's scaled units), and a row that picks the condition,
+///
+/// ```text
+/// R_p += q
+/// R_q  = q        in contact (no flux: the natural condition)
+///      = p̂        free (p̂ = p / G, the scaled unknown: p = 0)
+/// ```
+///
+/// Piecewise linear in (p̂, q), constant in the contact set: the Jacobian
+/// below is exact on each piece. The free row is the scaled pressure
+/// itself, not p in Pa: a node that leaves the contact with p of some kPa
+/// would otherwise make a residual 1e4 times the last state's, and SNES
+/// stops on its divergence tolerance (measured in a velocity continuation
+/// at R/120). Returns the residual entries [R_p, R_q] and the Jacobian
+/// values in `coo_pattern` order: (p, q), (q, q), (q, p).
+pub(super) fn drainage_entries(active: bool, p_scaled: f64, q: f64) -> ([f64; 2], [f64; 3]) {
+    if active {
+        ([q, q], [1.0, 1.0, 0.0])
+    } else {
+        ([q, p_scaled], [1.0, 0.0, 1.0])
+    }
+}

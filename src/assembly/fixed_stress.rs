@@ -1,0 +1,36 @@
+//! The fixed-stress preconditioning matrix of the pressure Schur
+//! complement (poroelastic scenes): one 4 x 4 block per element on its
+//! pressure corners, in the pressure split's numbering.
+
+use super::Discretization;
+use crate::dofs::NONE;
+use crate::physics::poroelastic;
+
+impl Discretization {
+    /// COO pattern of the fixed-stress Schur preconditioning matrix (pressure split numbering).
+    pub fn schur_pre_pattern(&self) -> (Vec<i32>, Vec<i32>) {
+        let (mut rows, mut cols) = (Vec::new(), Vec::new());
+        for d in self.elem_p_split.chunks(4) {
+            for &r in d {
+                for &c in d {
+                    rows.push(r);
+                    cols.push(if r == NONE { NONE } else { c });
+                }
+            }
+        }
+        (rows, cols)
+    }
+
+    /// Values of the fixed-stress matrix for step dt, in pattern order.
+    pub fn schur_pre_values(&self, dt: f64, out: &mut Vec<f64>) {
+        out.clear();
+        let mut block = [0.0; 16];
+        let (e0, _) = self.dofs.elements;
+        for k in 0..self.elem_p_split.len() / 4 {
+            let (_, h) = self.mesh.element_box(e0 + k);
+            poroelastic::fixed_stress_block(&self.re, h, &self.constants, dt, &mut block);
+            let s2 = self.pressure_scale * self.pressure_scale;
+            out.extend(block.iter().map(|v| v * s2));
+        }
+    }
+}
