@@ -140,7 +140,7 @@ fn displacement_components(scene: &Scene, mesh: &Mesh) -> Vec<[Component; 2]> {
 
 /// The pressure nodes: the vertices (every node for Q1-Q1) off a drained
 /// side. A sealed contact's drained-top nodes keep their pressure unknown:
-/// their drainage row (assembly::drainage_entries) picks no flux in contact
+/// their drainage row (assembly::contact_rows::drainage_entries) picks no flux in contact
 /// and p = 0 off it.
 fn pressure_nodes(scene: &Scene, mesh: &Mesh, sealed: &[bool]) -> Vec<bool> {
     let has_pressure = scene.material.has_pressure();

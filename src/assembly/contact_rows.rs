@@ -3,6 +3,7 @@
 //! of `physics::contact`), and the rows that couple the nodes to the
 //! depth under force control or to their pressure in a sealed contact.
 
+use super::layout::ContactBlock;
 use super::{Discretization, Frame};
 use crate::dofs::NONE;
 use crate::petsc::{self, Vector};
@@ -85,37 +86,39 @@ impl Discretization {
 
     /// Contact: at each surface node, the force λ_n n + λ_t t on the
     /// substrate (an external force, so R_u -= f), the min-NCP row for λ_n
-    /// and the Coulomb row for λ_t. Entries are appended (after the element
-    /// ones), in `contact` order, indices `dofs`.
+    /// and the Coulomb row for λ_t, and the node's other blocks. Entries
+    /// are appended (after the element ones) block by block, in the
+    /// layout's order (`CooLayout::contact_by_node`).
     pub fn assemble_contact(&self, time: f64, dt: f64, u: &[f64], old: &[f64], mut residual: Option<&mut Vec<f64>>, mut jacobian: Option<&mut Vec<f64>>) {
         if self.circle(time).is_none() || (residual.is_none() && jacobian.is_none()) {
             return;
         }
-        for k in 0..self.contact.len() {
+        for (k, spans) in self.layout.contact_by_node() {
+            // one kernel evaluation gives all of the node's blocks
             let (state, res, jac) = self.contact_node(k, time, dt, u, old);
-            if let Some(r) = residual.as_deref_mut() {
-                r.extend_from_slice(&res);
-            }
-            if let Some(j) = jacobian.as_deref_mut() {
-                j.extend_from_slice(&jac);
-            }
-            if self.depth_unknown.is_some() {
-                let (r, j) = force_control_entries(&res, &jac);
-                if let Some(rv) = residual.as_deref_mut() {
-                    rv.push(r);
-                }
-                if let Some(jv) = jacobian.as_deref_mut() {
-                    jv.extend_from_slice(&j);
-                }
-            }
-            if let Some((_, at)) = self.contact[k].drain {
-                let val = |i: u32| u.get(i as usize).copied().unwrap_or(0.0);
-                let (r, j) = drainage_entries(state.active, val(at[0]), val(at[1]));
-                if let Some(rv) = residual.as_deref_mut() {
-                    rv.extend_from_slice(&r);
-                }
-                if let Some(jv) = jacobian.as_deref_mut() {
-                    jv.extend_from_slice(&j);
+            for span in spans {
+                let mut append = |r: &[f64], j: &[f64]| {
+                    if let Some(rv) = residual.as_deref_mut() {
+                        assert_eq!(rv.len()..rv.len() + r.len(), span.residual, "{span:?}");
+                        rv.extend_from_slice(r);
+                    }
+                    if let Some(jv) = jacobian.as_deref_mut() {
+                        assert_eq!(jv.len()..jv.len() + j.len(), span.values, "{span:?}");
+                        jv.extend_from_slice(j);
+                    }
+                };
+                match span.block {
+                    ContactBlock::Node => append(&res, &jac),
+                    ContactBlock::ForceBalance { .. } => {
+                        let (r, j) = force_control_entries(&res, &jac);
+                        append(&[r], &j);
+                    }
+                    ContactBlock::Drainage => {
+                        let (_, at) = self.contact[k].drain.expect("a drainage block at a sealed node");
+                        let val = |i: u32| u.get(i as usize).copied().unwrap_or(0.0);
+                        let (r, j) = drainage_entries(state.active, val(at[0]), val(at[1]));
+                        append(&r, &j);
+                    }
                 }
             }
         }
@@ -155,8 +158,8 @@ impl Discretization {
 /// the depth column of the node's rows is its u_y column, exactly.
 ///
 /// Returns the residual entry for the depth row and the Jacobian values in
-/// `coo_pattern` order: the node's four rows against the depth, then the
-/// depth row against u_x, u_y, λ_n, λ_t and the depth.
+/// the order of `ContactBlock::ForceBalance`: the node's four rows against
+/// the depth, then the depth row against u_x, u_y, λ_n, λ_t and the depth.
 fn force_control_entries(res: &[f64; 4], jac: &[f64; 16]) -> (f64, [f64; 9]) {
     let depth_col = [jac[1], jac[5], jac[9], jac[13]];
     (res[1], [depth_col[0], depth_col[1], depth_col[2], depth_col[3], jac[4], jac[5], jac[6], jac[7], jac[5]])
@@ -184,7 +187,7 @@ fn force_control_entries(res: &[f64; 4], jac: &[f64; 16]) -> (f64, [f64; 9]) {
 /// would otherwise make a residual 1e4 times the last state's, and SNES
 /// stops on its divergence tolerance (measured in a velocity continuation
 /// at R/120). Returns the residual entries [R_p, R_q] and the Jacobian
-/// values in `coo_pattern` order: (p, q), (q, q), (q, p).
+/// values in the order of `ContactBlock::Drainage`: (p, q), (q, q), (q, p).
 pub(super) fn drainage_entries(active: bool, p_scaled: f64, q: f64) -> ([f64; 2], [f64; 3]) {
     if active {
         ([q, q], [1.0, 1.0, 0.0])

@@ -4,6 +4,7 @@
 //! split's numbering, and the contact nodes this rank owns; and the
 //! indenter's circle read from them.
 
+use super::layout::CooLayout;
 use crate::dofs::{DofMap, NONE};
 use crate::fe::ReferenceElement;
 use crate::mesh::Mesh;
@@ -68,6 +69,10 @@ pub struct Discretization {
     /// Force control: the indenter's depth unknown (global index, position
     /// in the gathered array; every rank gathers it).
     pub depth_unknown: Option<(i32, u32)>,
+    /// Where the Jacobian's and the residual's entries go, in order; made
+    /// by `new` from the elements, `contact` and `depth_unknown`, which
+    /// stay as they are.
+    pub layout: CooLayout,
 }
 
 /// A top-surface node with a normal contact multiplier.
@@ -110,7 +115,9 @@ impl Discretization {
         let elem_gather = elem_dofs.iter().map(|&g| gather_position(&gathered, g)).collect();
         let (elem_p_split, n_owned_pressure) = pressure_split(&dofs, &elem_dofs, with_pressure, 2 * re.n_u, n_loc);
         let contact = contact_nodes(&mesh, &dofs, &gathered);
+        let layout = CooLayout::new(dofs.elements.1 - dofs.elements.0, n_loc, &contact, depth_unknown.map(|(g, _)| g));
         Discretization {
+            layout,
             contact,
             depth_unknown,
             frame: Frame::Lab,

@@ -16,8 +16,9 @@ pub struct Targets<'a> {
 
 impl Discretization {
     /// The assembly loop. `u` and `u_t` are gathered arrays (see `gathered`);
-    /// fills element residuals (flat, n_loc per element), Jacobian COO values,
-    /// and reactions, as requested.
+    /// fills the residual entries and the Jacobian's COO values in the
+    /// layout's order (`CooLayout`: the elements', then the contact rows'),
+    /// and the reactions, as requested.
     #[allow(clippy::too_many_arguments)]
     pub fn assemble(&self, time: f64, dt: f64, shift: f64, u: &[f64], u_t: &[f64], old: &[f64], t: Targets) {
         let n = self.n_loc;
@@ -35,8 +36,9 @@ impl Discretization {
             j.clear();
         }
         let (e0, _) = self.dofs.elements;
-        for k in 0..self.n_local_elements() {
-            let cons = &self.elem_constraint[k * n..(k + 1) * n];
+        for span in self.layout.elements() {
+            let k = span.element;
+            let cons = &self.elem_constraint[span.residual.clone()];
             let constrained = cons.iter().any(|c| c.is_some());
             if residual.is_none() && jacobian.is_none() && !constrained {
                 continue; // a reactions-only pass needs just the supported elements
@@ -64,7 +66,11 @@ impl Discretization {
                     }
                 }
             }
+            if let Some(res) = residual.as_deref() {
+                assert_eq!(res.len(), span.residual.end, "element {k}'s residual entries");
+            }
             if let Some(jac) = jacobian.as_deref_mut() {
+                assert_eq!(jac.len(), span.values.start, "element {k}'s Jacobian entries");
                 jac.extend(a.iter().zip(&m).map(|(x, y)| x + shift * y));
             }
         }

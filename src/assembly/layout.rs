@@ -1,117 +1,427 @@
-//! Where the entries of the Jacobian (COO values) and of the residual
-//! go: their global rows and columns, in the order the assembly fills them.
+//! Where the Jacobian's COO entries and the residual's entries go: one
+//! ordered list of blocks, which every consumer walks.
+//!
+//! The order, set in `CooLayout::new` and nowhere else:
+//!
+//! 1. each owned element, in element order: its n_loc × n_loc matrix over
+//!    its local dofs (`Discretization::elem_dofs`, row-major) and its n_loc
+//!    residual entries;
+//! 2. then each contact node this rank owns, in `Discretization::contact`
+//!    order, with its blocks (`ContactBlock`) one after the other: the
+//!    node's own 4 × 4 block, its share of the force balance under force
+//!    control, its drainage rows in a sealed contact.
+//!
+//! The element entries are a prefix because they change only with dt: a
+//! Jacobian at the same dt keeps them and rewrites the rest
+//! (`Simulation::jacobian_at`), and the condensation puts the bulk's values
+//! in place of the rest (`contact_bulk_values`). A node's blocks are
+//! consecutive because its kernel (`contact_rows`) gives all of them from
+//! one evaluation.
+//!
+//! What walks the list: the matrix's pattern (`pattern`), the residual's
+//! global indices (`residual_indices`), the fill (`element_loop` and
+//! `contact_rows`, which write each block at its offset), the bulk's values
+//! at the contact entries, the Schur path's view of those entries
+//! (`schur_layout`), and the condensation's node blocks (`node_blocks`).
+//! Adding a block of entries is a `ContactBlock` variant and its line in
+//! `new`; each `match` below and in `contact_rows` then asks for its rows,
+//! its bulk values, its unknowns' roles and its values.
+//!
+//! Entries in an eliminated row keep their place with column NONE, so that
+//! the values stay aligned with the pattern: PETSc drops negative indices.
+
+use std::ops::Range;
 
 use super::contact_rows::drainage_entries;
-use super::Discretization;
-use crate::condensation::{bulk_block, SchurLayout};
+use super::{ContactNode, Discretization};
+use crate::condensation::SchurLayout;
 use crate::dofs::NONE;
 
-impl Discretization {
-    /// The COO pattern of the Jacobian: every (row, col) of every owned
-    /// element matrix, in the order `jacobian` fills the values.
-    pub fn coo_pattern(&self) -> (Vec<i32>, Vec<i32>) {
-        let n = self.n_loc;
-        let ne = self.n_local_elements();
-        let mut rows = Vec::with_capacity(ne * n * n);
-        let mut cols = Vec::with_capacity(ne * n * n);
-        for k in 0..ne {
-            let d = &self.elem_dofs[k * n..(k + 1) * n];
+/// Entries of a contact node's own block (row-major over [u_x, u_y, λ_n, λ_t]).
+pub const NODE_BLOCK: usize = 16;
+
+/// The contact-free bulk's values in a node's own block: nothing on the
+/// displacement rows, the identity on the multiplier rows (a node out of
+/// contact, λ = 0).
+pub fn node_block_bulk() -> [f64; NODE_BLOCK] {
+    let mut t = [0.0; NODE_BLOCK];
+    t[2 * 4 + 2] = 1.0;
+    t[3 * 4 + 3] = 1.0;
+    t
+}
+
+/// One block of a contact node's rows, after the element entries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ContactBlock {
+    /// The node's rows and columns [u_x, u_y, λ_n, λ_t] (`ContactNode::dofs`),
+    /// 4 × 4 row-major: the contact force in the displacement rows, the
+    /// normal and tangential complementarity rows. Residual: the four rows.
+    Node,
+    /// Force control, the node's share of the force balance (`depth`, the
+    /// depth unknown): the node's four rows against the depth, then the
+    /// depth row against [u_x, u_y, λ_n, λ_t] and the depth. Residual: the
+    /// depth row. `depth_diagonal`: this block holds the bulk's 1 on the
+    /// depth's diagonal (the first node's does, once).
+    ForceBalance { depth: i32, depth_diagonal: bool },
+    /// A sealed contact at the node's pressure p and drainage multiplier q
+    /// (`ContactNode::drain`): (p, q), (q, q), (q, p). Residual: [p, q].
+    Drainage,
+}
+
+/// A block's place: the node it belongs to (an index into
+/// `Discretization::contact`), and its ranges in the Jacobian's values and
+/// in the residual.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactSpan {
+    pub node: usize,
+    pub block: ContactBlock,
+    pub values: Range<usize>,
+    pub residual: Range<usize>,
+}
+
+/// An element's place in the Jacobian's values and in the residual.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElementSpan {
+    /// The element, counted among this rank's (0 for its first).
+    pub element: usize,
+    pub values: Range<usize>,
+    pub residual: Range<usize>,
+}
+
+/// The blocks of this rank's entries, in their order (see the module doc).
+#[derive(Debug, Clone)]
+pub struct CooLayout {
+    n_loc: usize,
+    n_elements: usize,
+    contact: Vec<ContactSpan>,
+    n_values: usize,
+    n_residual: usize,
+}
+
+impl CooLayout {
+    /// The layout of `n_elements` elements of `n_loc` local dofs, then of
+    /// the contact nodes `contact`, with a depth unknown under force control.
+    pub fn new(n_elements: usize, n_loc: usize, contact: &[ContactNode], depth: Option<i32>) -> CooLayout {
+        let mut blocks = Vec::new();
+        for (k, cn) in contact.iter().enumerate() {
+            blocks.push((k, ContactBlock::Node));
+            if let Some(depth) = depth {
+                blocks.push((k, ContactBlock::ForceBalance { depth, depth_diagonal: k == 0 }));
+            }
+            if cn.drain.is_some() {
+                blocks.push((k, ContactBlock::Drainage));
+            }
+        }
+        let (mut values, mut residual) = (n_elements * n_loc * n_loc, n_elements * n_loc);
+        let contact = blocks
+            .into_iter()
+            .map(|(node, block)| {
+                let (nv, nr) = block.sizes();
+                let span = ContactSpan { node, block, values: values..values + nv, residual: residual..residual + nr };
+                (values, residual) = (values + nv, residual + nr);
+                span
+            })
+            .collect();
+        CooLayout { n_loc, n_elements, contact, n_values: values, n_residual: residual }
+    }
+
+    /// The elements' blocks, in order.
+    pub fn elements(&self) -> impl Iterator<Item = ElementSpan> + '_ {
+        let (nv, nr) = (self.n_loc * self.n_loc, self.n_loc);
+        (0..self.n_elements).map(move |k| ElementSpan { element: k, values: k * nv..(k + 1) * nv, residual: k * nr..(k + 1) * nr })
+    }
+
+    /// The contact blocks grouped by node: (node, its blocks), in order.
+    pub fn contact_by_node(&self) -> impl Iterator<Item = (usize, &[ContactSpan])> {
+        self.contact.chunk_by(|a, b| a.node == b.node).map(|spans| (spans[0].node, spans))
+    }
+
+    /// The number of Jacobian values of this rank's elements (the contact
+    /// blocks' follow them).
+    pub fn element_len(&self) -> usize {
+        self.n_elements * self.n_loc * self.n_loc
+    }
+
+    /// The Jacobian's COO pattern: every (row, col), in value order.
+    pub fn pattern(&self, disc: &Discretization) -> (Vec<i32>, Vec<i32>) {
+        let mut rows = Vec::with_capacity(self.n_values);
+        let mut cols = Vec::with_capacity(self.n_values);
+        let mut push = |r: i32, c: i32| {
+            rows.push(r);
+            cols.push(if r == NONE { NONE } else { c });
+        };
+        for span in self.elements() {
+            // an element's residual entries are its local dofs'
+            let d = &disc.elem_dofs[span.residual];
             for &r in d {
                 for &c in d {
-                    // keep the pattern position even for eliminated entries so
-                    // that values line up; PETSc ignores negative indices
-                    rows.push(r);
-                    cols.push(if r == NONE { NONE } else { c });
+                    push(r, c);
                 }
             }
         }
-        for cn in &self.contact {
-            for &r in &cn.dofs {
-                for &c in &cn.dofs {
-                    rows.push(r);
-                    cols.push(if r == NONE { NONE } else { c });
-                }
-            }
-            if let Some((d, _)) = self.depth_unknown {
-                // in `force_control_entries` order: the node's rows against
-                // the depth, then the force balance against the node and the depth
-                for &r in &cn.dofs {
-                    rows.push(r);
-                    cols.push(if r == NONE { NONE } else { d });
-                }
-                for &c in cn.dofs.iter().chain(&[d]) {
-                    rows.push(d);
-                    cols.push(c);
-                }
-            }
-            if let Some(([p, q], _)) = cn.drain {
-                // in `drainage_entries` order
-                rows.extend([p, q, q]);
-                cols.extend([q, q, p]);
-            }
-        }
+        self.contact_pattern(disc, &mut push);
         (rows, cols)
     }
 
-    /// The contact-free bulk's values at the contact entries of
-    /// `coo_pattern` (after the element entries), in its order: the
-    /// identity on each node's multiplier rows (`bulk_block`), on the depth
-    /// row under force control, and a free node's drainage rows (p = 0), so
-    /// that out of contact only the force columns differ from the Jacobian.
-    pub fn bulk_contact_values(&self) -> Vec<f64> {
-        let mut v = Vec::new();
-        for (k, cn) in self.contact.iter().enumerate() {
-            v.extend(bulk_block());
-            if self.depth_unknown.is_some() {
-                // the depth's diagonal once (the first node's entry)
-                v.extend([0.0; 8]);
-                v.push(if k == 0 { 1.0 } else { 0.0 });
+    /// The contact blocks' (row, col), in value order, through `push`.
+    fn contact_pattern(&self, disc: &Discretization, push: &mut impl FnMut(i32, i32)) {
+        for span in &self.contact {
+            let cn = &disc.contact[span.node];
+            match span.block {
+                ContactBlock::Node => {
+                    for &r in &cn.dofs {
+                        for &c in &cn.dofs {
+                            push(r, c);
+                        }
+                    }
+                }
+                ContactBlock::ForceBalance { depth, .. } => {
+                    for &r in &cn.dofs {
+                        push(r, depth);
+                    }
+                    for &c in cn.dofs.iter().chain(&[depth]) {
+                        push(depth, c);
+                    }
+                }
+                ContactBlock::Drainage => {
+                    let [p, q] = drain(cn);
+                    for (r, c) in [(p, q), (q, q), (q, p)] {
+                        push(r, c);
+                    }
+                }
             }
-            if cn.drain.is_some() {
-                v.extend(drainage_entries(false, 0.0, 0.0).1);
+        }
+    }
+
+    /// Global indices of the residual's entries, in order.
+    pub fn residual_indices(&self, disc: &Discretization) -> Vec<i32> {
+        let mut idx = Vec::with_capacity(self.n_residual);
+        idx.extend_from_slice(&disc.elem_dofs[..self.n_elements * self.n_loc]);
+        for span in &self.contact {
+            let cn = &disc.contact[span.node];
+            match span.block {
+                ContactBlock::Node => idx.extend_from_slice(&cn.dofs),
+                ContactBlock::ForceBalance { depth, .. } => idx.push(depth),
+                ContactBlock::Drainage => idx.extend(drain(cn)),
+            }
+        }
+        idx
+    }
+
+    /// The contact-free bulk's values at the contact entries, in their
+    /// order: the identity on each node's multiplier rows, on the depth row
+    /// under force control (its diagonal once), and a free node's drainage
+    /// rows (p = 0), so that out of contact only the force columns differ
+    /// from the Jacobian.
+    pub fn contact_bulk_values(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(self.n_values - self.element_len());
+        for span in &self.contact {
+            match span.block {
+                ContactBlock::Node => v.extend(node_block_bulk()),
+                ContactBlock::ForceBalance { depth_diagonal, .. } => {
+                    v.extend([0.0; 8]);
+                    v.push(if depth_diagonal { 1.0 } else { 0.0 });
+                }
+                ContactBlock::Drainage => v.extend(drainage_entries(false, 0.0, 0.0).1),
             }
         }
         v
     }
 
-    /// The contact entries as the Schur path sees them (one rank: the
-    /// depth's diagonal in A is the first contact node's entry).
-    pub fn schur_layout(&self) -> SchurLayout {
-        assert!(self.dofs.size == 1 && (self.depth_unknown.is_none() || !self.contact.is_empty()), "the Schur path runs on one rank, with a contact window");
-        let (rows, cols) = self.coo_pattern();
-        let el = self.element_jacobian_len();
-        let nodes: Vec<Vec<i32>> = self.contact.iter().map(|cn| cn.dofs.iter().copied().chain(cn.drain.iter().flat_map(|(pq, _)| *pq)).collect()).collect();
-        let globals: Vec<i32> = self.depth_unknown.iter().map(|(d, _)| *d).collect();
-        let multipliers = self.contact.iter().flat_map(|cn| [cn.dofs[2], cn.dofs[3]].into_iter().chain(cn.drain.map(|([_, q], _)| q)));
-        let constraints = multipliers.chain(globals.iter().copied()).filter(|&g| g >= 0).collect();
+    /// This rank's node blocks (`NODE_BLOCK` values each, in `contact`
+    /// order) out of the Jacobian's contact values (those after the element
+    /// entries).
+    pub fn node_blocks(&self, contact_values: &[f64]) -> Vec<f64> {
+        let el = self.element_len();
+        let node = self.contact.iter().filter(|s| s.block == ContactBlock::Node);
+        node.flat_map(|s| &contact_values[s.values.start - el..s.values.end - el]).copied().collect()
+    }
+
+    /// The contact entries as the Schur path sees them (one rank).
+    pub fn schur_layout(&self, disc: &Discretization) -> SchurLayout {
+        let depth_without_nodes = disc.depth_unknown.is_some() && disc.contact.is_empty();
+        assert!(disc.dofs.size == 1 && !depth_without_nodes, "the Schur path runs on one rank, with a contact window");
+        let (mut rows, mut cols) = (Vec::new(), Vec::new());
+        self.contact_pattern(disc, &mut |r, c| {
+            rows.push(r);
+            cols.push(if r == NONE { NONE } else { c });
+        });
+        let mut nodes = Vec::new();
+        let mut globals: Vec<i32> = Vec::new();
+        let mut multipliers = Vec::new();
+        for (k, spans) in self.contact_by_node() {
+            let roles = spans.iter().map(|s| s.block.roles(&disc.contact[k]));
+            let mut unknowns = Vec::new();
+            for r in roles {
+                unknowns.extend(r.node);
+                multipliers.extend(r.multipliers);
+                globals.extend(r.global.filter(|g| !globals.contains(g)));
+            }
+            nodes.push(unknowns);
+        }
+        let constraints = multipliers.into_iter().chain(globals.iter().copied()).filter(|&g| g >= 0).collect();
         SchurLayout {
-            rows: rows[el..].to_vec(),
-            cols: cols[el..].to_vec(),
-            bulk: self.bulk_contact_values(),
+            rows,
+            cols,
+            bulk: self.contact_bulk_values(),
             nodes,
             globals,
             constraints,
         }
     }
+}
 
-    /// The number of Jacobian COO entries of this rank's elements (the
-    /// contact entries follow them).
-    pub fn element_jacobian_len(&self) -> usize {
-        self.n_local_elements() * self.n_loc * self.n_loc
+/// The unknowns a contact block touches, by what they are to the Schur
+/// path: the node's own (its rows and columns in the window), the
+/// multipliers among them (unknowns with no element entries), and an
+/// unknown of no node (the depth).
+struct Roles {
+    node: Vec<i32>,
+    multipliers: Vec<i32>,
+    global: Option<i32>,
+}
+
+impl ContactBlock {
+    /// Entries in the Jacobian's values and in the residual.
+    fn sizes(self) -> (usize, usize) {
+        match self {
+            ContactBlock::Node => (NODE_BLOCK, 4),
+            ContactBlock::ForceBalance { .. } => (9, 1),
+            ContactBlock::Drainage => (3, 2),
+        }
     }
 
-    /// Global indices of the residual entries `assemble` produces, in order.
-    pub fn residual_indices(&self) -> Vec<i32> {
-        let mut idx = self.elem_dofs.clone();
-        for cn in &self.contact {
-            idx.extend_from_slice(&cn.dofs);
-            if let Some((d, _)) = self.depth_unknown {
-                idx.push(d);
-            }
-            if let Some(([p, q], _)) = cn.drain {
-                idx.extend([p, q]);
+    fn roles(self, cn: &ContactNode) -> Roles {
+        match self {
+            ContactBlock::Node => Roles { node: cn.dofs.to_vec(), multipliers: vec![cn.dofs[2], cn.dofs[3]], global: None },
+            ContactBlock::ForceBalance { depth, .. } => Roles { node: Vec::new(), multipliers: Vec::new(), global: Some(depth) },
+            ContactBlock::Drainage => Roles { node: drain(cn).to_vec(), multipliers: vec![drain(cn)[1]], global: None },
+        }
+    }
+}
+
+/// A sealed contact node's [p, q].
+fn drain(cn: &ContactNode) -> [i32; 2] {
+    cn.drain.expect("a drainage block at a sealed node").0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assembly::Targets;
+    use crate::scene::Scene;
+
+    /// Friction, force control and a sealed contact on a poroelastic
+    /// substrate: every kind of block at every contact node.
+    const EVERY_BLOCK: &str = r#"
+title = "every block"
+[material]
+model = "poroelastic"
+shear_modulus = 27.9e3
+poisson_ratio = 0.28
+permeability = 9.9e-9
+fluid_viscosity = 1.0e3
+[mesh]
+x = [-0.3, 0.3]
+y = [-0.15, 0.0]
+elements = "Q2Q1"
+fine_x = [-0.017, 0.012]
+fine_y = [-0.01, 0.0]
+h_min = 2.0e-3
+growth = 2.0
+[boundary.left]
+solid = "free"
+fluid = "drained"
+[boundary.right]
+solid = "free"
+fluid = "drained"
+[boundary.bottom]
+solid = "fixed"
+fluid = "impermeable"
+[boundary.top]
+solid = "free"
+fluid = "drained"
+[indenter]
+radius = 0.03
+force = [[0.0, 0.0], [0.3, 60.0]]
+friction = 0.2
+drainage = "sealed"
+[[time.stage]]
+until = 0.3
+steps = 6
+"#;
+
+    fn every_block() -> Discretization {
+        let disc = Discretization::new(Scene::from_str(EVERY_BLOCK).unwrap(), 0, 1);
+        assert!(!disc.contact.is_empty() && disc.depth_unknown.is_some());
+        assert!(disc.contact.iter().all(|cn| cn.dofs[3] != NONE), "a frictional window");
+        // Q2-Q1: the pressure, and a sealed node's drainage, at the vertices
+        assert!(disc.contact.iter().any(|cn| cn.drain.is_some()) && disc.contact.iter().any(|cn| cn.drain.is_none()));
+        disc
+    }
+
+    /// The residual and Jacobian values at the gathered state with the
+    /// indenter's depth unknown at `depth` (m) and every other unknown 0.
+    fn assembled(disc: &Discretization, depth: f64) -> (Vec<f64>, Vec<f64>) {
+        let mut u = vec![0.0; disc.gathered.len()];
+        u[disc.depth_unknown.unwrap().1 as usize] = depth;
+        let (mut residual, mut jacobian) = (Vec::new(), Vec::new());
+        let targets = Targets { residual: Some(&mut residual), jacobian: Some(&mut jacobian), reactions: None };
+        disc.assemble(0.2, 0.05, 20.0, &u, &u, &u, targets);
+        (residual, jacobian)
+    }
+
+    #[test]
+    fn pattern_fill_residual_bulk_and_schur_set_agree_on_the_entries() {
+        let disc = every_block();
+        let layout = &disc.layout;
+        let (rows, cols) = layout.pattern(&disc);
+        // in contact (1 mm deep): the fill checks each block's offsets
+        let (residual, jacobian) = assembled(&disc, 1.0e-3);
+        assert_eq!(jacobian.len(), rows.len());
+        assert_eq!(residual.len(), layout.residual_indices(&disc).len());
+        let el = layout.element_len();
+        assert_eq!(layout.contact_bulk_values().len(), rows.len() - el);
+        assert_eq!(layout.node_blocks(&jacobian[el..]).len(), NODE_BLOCK * disc.contact.len());
+        let schur = layout.schur_layout(&disc);
+        assert_eq!((&schur.rows[..], &schur.cols[..]), (&rows[el..], &cols[el..]));
+        assert_eq!(schur.bulk, layout.contact_bulk_values());
+        let depth = disc.depth_unknown.unwrap().0;
+        assert_eq!(schur.globals, [depth]);
+        // a node's [u_x, u_y, λ_n, λ_t] and a sealed one's [p, q]; the
+        // multipliers λ_n, λ_t and q, and the depth
+        let sealed = disc.contact.iter().filter(|cn| cn.drain.is_some()).count();
+        for (unknowns, cn) in schur.nodes.iter().zip(&disc.contact) {
+            assert_eq!(unknowns.len(), if cn.drain.is_some() { 6 } else { 4 });
+        }
+        assert_eq!(schur.constraints.len(), 2 * disc.contact.len() + sealed + 1);
+        assert_eq!(schur.constraints.last(), Some(&depth));
+    }
+
+    #[test]
+    fn out_of_contact_the_jacobian_is_the_bulk_but_at_the_force_columns_and_the_depth() {
+        // The condensation and the Schur path take the bulk's values for
+        // the Jacobian's wherever a node is out of contact: each block's
+        // bulk must sit at that block's entries. Above the surface, every
+        // node is free (λ = 0): the entries that differ are the multipliers'
+        // force columns, and the depth's diagonal (the bulk's 1, where the
+        // Jacobian has no force balance out of contact).
+        let disc = every_block();
+        let layout = &disc.layout;
+        let (rows, cols) = layout.pattern(&disc);
+        let (_, jacobian) = assembled(&disc, -1.0e-3);
+        let el = layout.element_len();
+        let depth = disc.depth_unknown.unwrap().0;
+        let multipliers: Vec<i32> = disc.contact.iter().flat_map(|cn| [cn.dofs[2], cn.dofs[3]]).collect();
+        let mut differing = 0;
+        for (k, bulk) in layout.contact_bulk_values().into_iter().enumerate() {
+            let (r, c, value) = (rows[el + k], cols[el + k], jacobian[el + k]);
+            if value != bulk {
+                differing += 1;
+                let force_column = multipliers.contains(&c) && !multipliers.contains(&r);
+                assert!(force_column || (r, c) == (depth, depth), "entry ({r}, {c}): {value} against the bulk's {bulk}");
             }
         }
-        idx
+        assert!(differing > 0, "the force columns differ");
     }
 }

@@ -25,7 +25,7 @@ mod contact_rows;
 mod discretization;
 mod element_loop;
 mod fixed_stress;
-mod layout;
+pub mod layout;
 mod loads;
 mod petsc_adapter;
 
@@ -33,6 +33,7 @@ pub use bdf2::Bdf2;
 pub use contact_rows::ContactState;
 pub use discretization::{ContactNode, Discretization, Frame};
 pub use element_loop::Targets;
+pub use layout::CooLayout;
 pub use petsc_adapter::Simulation;
 
 /// Sum of internal forces at eliminated displacement dofs, per side and

@@ -49,7 +49,7 @@ pub struct Simulation {
     /// takes it in blocks (a `preonly` KSP on the condensation's shell PC,
     /// the `basic` line search of `newtonls`): its assembly is then skipped.
     pub matrix_unread_when_condensed: bool,
-    /// The bulk's values at the contact entries (`bulk_contact_values`,
+    /// The bulk's values at the contact entries (`CooLayout::contact_bulk_values`,
     /// fixed for the run).
     bulk_contact: Vec<f64>,
     /// The second past state of a BDF2 step (None: backward Euler).
@@ -73,14 +73,14 @@ impl Simulation {
         };
         // a global property: the Jacobian assembly is collective
         let linear = disc.dofs.n_contact == 0;
-        let res_indices = disc.residual_indices();
+        let res_indices = disc.layout.residual_indices(&disc);
         Ok(Simulation {
             agreement,
             inject_nan: false,
             condensation: None,
             condensed_bulk_current: false,
             matrix_unread_when_condensed: false,
-            bulk_contact: disc.bulk_contact_values(),
+            bulk_contact: disc.layout.contact_bulk_values(),
             bdf2: None,
             guess_increment: None,
             u_old: Vec::new(),
@@ -232,11 +232,11 @@ impl Simulation {
         // the element part is linear; only the contact rows need the state
         let ug = if self.linear { Vec::new() } else { self.scatter.gather(u)?.to_vec() };
         let mut vals = std::mem::take(&mut self.jac_buf);
-        let bulk_unchanged = self.bulk_assembled_at(dt, shift) && vals.len() >= self.disc.element_jacobian_len();
+        let bulk_unchanged = self.bulk_assembled_at(dt, shift) && vals.len() >= self.disc.layout.element_len();
         if bulk_unchanged {
             // the same dt and shift: the element entries of the last
             // assembly stand, only the contact entries are new
-            vals.truncate(self.disc.element_jacobian_len());
+            vals.truncate(self.disc.layout.element_len());
             self.disc.assemble_contact(t, dt, &ug, &self.u_old, None, Some(&mut vals));
         } else {
             self.disc.assemble(
@@ -254,7 +254,7 @@ impl Simulation {
             );
         }
         // the element entries kept from the last assembly were checked then
-        let fresh = if bulk_unchanged { self.disc.element_jacobian_len() } else { 0 };
+        let fresh = if bulk_unchanged { self.disc.layout.element_len() } else { 0 };
         self.agreement.check(check_finite(&vals[fresh..], "the Jacobian"), 0)?;
         let in_blocks = self.condensation.as_ref().is_some_and(|c| c.borrow().takes_blocks());
         if !(in_blocks && self.matrix_unread_when_condensed) {
@@ -292,9 +292,10 @@ impl Simulation {
 
     /// Hand the condensation this Jacobian: the bulk (the element entries
     /// and A's part of each contact block) when it changed, and the
-    /// contact blocks.
+    /// contact entries (all of them to the Schur path, the nodes' own
+    /// blocks to the condensation proper).
     fn condense(&self, c: &mut ContactCondensation, vals: &mut Vec<f64>, new_bulk: bool) -> petsc::Result<()> {
-        let el = self.disc.element_jacobian_len();
+        let el = self.disc.layout.element_len();
         let bulk_contact = &self.bulk_contact;
         let contact: Vec<f64> = if vals.len() == el { bulk_contact.clone() } else { vals[el..].to_vec() };
         if new_bulk {
@@ -310,7 +311,7 @@ impl Simulation {
         if c.schur_active() {
             c.set_contact_entries(&contact)
         } else {
-            c.set_contact_blocks(&contact)
+            c.set_contact_blocks(&self.disc.layout.node_blocks(&contact))
         }
     }
 

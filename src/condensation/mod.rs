@@ -46,33 +46,22 @@ use std::collections::HashMap;
 
 use nalgebra::DMatrix;
 
+use crate::assembly::layout::{node_block_bulk, NODE_BLOCK};
 use crate::dofs::{DofMap, NONE};
 use crate::petsc::{self, CallbackError, DenseMat, DirectSolver, FactorReuse, LaggedSolver, Mat, Scatter, ShellPreconditioner, Vector};
 use schur::SchurPath;
 pub use schur::SchurLayout;
-
-/// Entries of one contact node's Jacobian block (row-major, [u_x, u_y, λ_n, λ_t]).
-pub const BLOCK: usize = 16;
 
 /// The memory the whole columns of A⁻¹ may take, summed over the ranks
 /// (bytes): 1 GB holds 4300 columns at R/30 (29k unknowns) and 700 at
 /// R/120 (174k); beyond it a condensed solve solves twice.
 const COLUMN_BUDGET: usize = 1 << 30;
 
-/// A's part of a contact node's block: nothing on the displacement rows,
-/// the identity on the multiplier rows.
-pub fn bulk_block() -> [f64; BLOCK] {
-    let mut t = [0.0; BLOCK];
-    t[2 * 4 + 2] = 1.0;
-    t[3 * 4 + 3] = 1.0;
-    t
-}
-
 /// A node whose block is A's but for its force columns (out of contact,
 /// λ = 0: its multiplier rows are the identity, no curvature): its λ is
 /// r_λ, and the force columns can move to the right-hand side.
-fn is_decoupled(d: &[i32; 4], b: &[f64; BLOCK]) -> bool {
-    let t = bulk_block();
+fn is_decoupled(d: &[i32; 4], b: &[f64; NODE_BLOCK]) -> bool {
+    let t = node_block_bulk();
     let present = |i: usize| d[i] != NONE;
     let e = |i: usize, j: usize| b[i * 4 + j] - t[i * 4 + j];
     let multiplier_rows_as_a = (2..4).filter(|&i| present(i)).all(|i| (0..4).filter(|&j| present(j)).all(|j| e(i, j) == 0.0));
@@ -150,7 +139,7 @@ pub struct ContactCondensation {
     condensing: bool,
     schur_only: bool,
     /// The linearization being applied.
-    blocks: Vec<[f64; BLOCK]>,
+    blocks: Vec<[f64; NODE_BLOCK]>,
     sigma: Vec<i32>,
     e_sigma: DMatrix<f64>,
     /// Each condensed node's (first position, count) in `sigma`.
@@ -193,8 +182,8 @@ impl ContactCondensation {
         let gathered: Vec<i32> = nodes.iter().flatten().copied().filter(|&g| g != NONE).collect();
         let gather_pos = gathered.iter().enumerate().map(|(i, &g)| (g, i)).collect();
         let column_row = nodes.iter().flat_map(|d| [d[0], d[1]]).filter(|&g| g != NONE).enumerate().map(|(i, g)| (g, i)).collect();
-        let blocks_owned = Vector::new_mpi(comm, owned_nodes.len() * BLOCK)?;
-        let all: Vec<i32> = (0..(nodes.len() * BLOCK) as i32).collect();
+        let blocks_owned = Vector::new_mpi(comm, owned_nodes.len() * NODE_BLOCK)?;
+        let all: Vec<i32> = (0..(nodes.len() * NODE_BLOCK) as i32).collect();
         let blocks_scatter = Scatter::new(&blocks_owned, &all)?;
         let bulk = Mat::new_aij_coo(comm, dofs.n_owned(), rows, cols)?;
         let solver = DirectSolver::new(comm, &bulk, "bulk_")?;
@@ -272,7 +261,7 @@ impl ContactCondensation {
     }
 
     /// A new bulk (a new dt): `values` in the COO order, with the contact
-    /// blocks already replaced by `bulk_block`. Forgets the columns.
+    /// blocks already replaced by the bulk's (`CooLayout::contact_bulk_values`). Forgets the columns.
     pub fn set_bulk(&mut self, values: &[f64]) -> petsc::Result<()> {
         self.bulk.set_values_coo(values)?;
         self.columns.clear();
@@ -287,16 +276,16 @@ impl ContactCondensation {
     }
 
     /// The Jacobian's contact blocks of this rank's nodes (in `contact`
-    /// order, BLOCK each): gather every rank's, classify the nodes, get the
+    /// order, NODE_BLOCK each): gather every rank's, classify the nodes, get the
     /// missing columns and factor the small system. Collective.
     pub fn set_contact_blocks(&mut self, owned: &[f64]) -> petsc::Result<()> {
-        assert_eq!(owned.len(), self.owned_nodes.len() * BLOCK);
+        assert_eq!(owned.len(), self.owned_nodes.len() * NODE_BLOCK);
         {
             let mut w = self.blocks_owned.write()?;
             w.copy_from_slice(owned);
         }
         let all = self.blocks_scatter.gather(&self.blocks_owned)?;
-        self.blocks = all.chunks(BLOCK).map(|c| c.try_into().unwrap()).collect();
+        self.blocks = all.chunks(NODE_BLOCK).map(|c| c.try_into().unwrap()).collect();
         drop(all);
         self.classify();
         let missing: Vec<i32> = self.sigma.iter().copied().filter(|g| self.column_row.contains_key(g) && !self.columns.contains_key(g)).collect();
@@ -308,7 +297,7 @@ impl ContactCondensation {
     /// Split the nodes into the condensed set (`sigma`, `e_sigma`) and the
     /// ones whose block is A's but for the force column (`decoupled_owned`).
     fn classify(&mut self) {
-        let t = bulk_block();
+        let t = node_block_bulk();
         let mut sigma = Vec::new();
         let mut entries = Vec::new(); // (node, dof slots, first position in sigma)
         self.decoupled_owned.clear();

@@ -39,7 +39,8 @@ const MARGIN: usize = 4;
 /// Jacobian (one rank: global indices are local).
 pub struct SchurLayout {
     /// The contact entries' (row, column), in the Jacobian's COO order
-    /// after the element entries (negative: an eliminated unknown).
+    /// after the element entries (`assembly::CooLayout`; negative: an
+    /// eliminated unknown).
     pub rows: Vec<i32>,
     pub cols: Vec<i32>,
     /// A's values at those entries.

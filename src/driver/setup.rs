@@ -90,7 +90,7 @@ impl<'a> RunContext<'a> {
         let counts = unknowns(&disc);
         let node_order = checkpoint::node_order(&disc.dofs);
         let n_owned = disc.dofs.n_owned();
-        let (rows, cols) = disc.coo_pattern();
+        let (rows, cols) = disc.layout.pattern(&disc);
         let mut jac = Mat::new_aij_coo(comm, n_owned, &rows, &cols)?;
         drop((rows, cols));
         jac.set_name("jacobian")?;
@@ -114,9 +114,9 @@ impl<'a> RunContext<'a> {
             drop(s);
             let shell = if frame == Frame::Lab && solver::condenses_contact(scene, &options, size) {
                 let s = sim.borrow();
-                let (rows, cols) = s.disc.coo_pattern();
+                let (rows, cols) = s.disc.layout.pattern(&s.disc);
                 let policy = solver::direct_factor_reuse(&options);
-                let layout = (size == 1 && options.schur).then(|| s.disc.schur_layout());
+                let layout = (size == 1 && options.schur).then(|| s.disc.layout.schur_layout(&s.disc));
                 // rows that are not node-local blocks: the depth, drainage
                 let schur_only = s.disc.depth_unknown.is_some() || s.disc.contact.iter().any(|c| c.drain.is_some());
                 let c = Rc::new(RefCell::new(ContactCondensation::new(&s.disc.dofs, &rows, &cols, &u, &jac, policy, options.condensed_columns, layout, schur_only)?));
