@@ -327,6 +327,22 @@ impl DofMap {
             && (index as usize) < self.rank_start[self.rank + 1]
     }
 
+    /// The contact nodes whose normal multiplier `rank` owns (and with it
+    /// the node's other unknowns), in node order: the order of that rank's
+    /// contact blocks (`assembly::Discretization::contact`, and the
+    /// condensation's blocks gathered rank by rank).
+    pub fn contact_nodes_of(&self, rank: usize) -> impl Iterator<Item = usize> + '_ {
+        let owned = self.rank_start[rank]..self.rank_start[rank + 1];
+        self.contact_dof.iter().enumerate().filter(move |&(_, &g)| g != NONE && owned.contains(&(g as usize))).map(|(n, _)| n)
+    }
+
+    /// A contact node's unknowns [u_x, u_y, λ_n, λ_t], in the order of its
+    /// Jacobian block (`assembly::layout::ContactBlock::Node`); NONE where
+    /// eliminated (u_x on a roller) or absent (λ_t without friction).
+    pub fn contact_unknowns(&self, n: usize) -> [i32; 4] {
+        [self.node_dofs[n][0], self.node_dofs[n][1], self.contact_dof[n], self.contact_dof_t[n]]
+    }
+
     /// This rank's owned contact multipliers.
     pub fn owned_contact(&self) -> Vec<i32> {
         self.contact_dof.iter().copied().filter(|&g| self.owns(g)).collect()

@@ -289,13 +289,10 @@ fn contact_nodes(mesh: &Mesh, dofs: &DofMap, gathered: &[i32]) -> Vec<ContactNod
     let mut contact = Vec::new();
     let (_, nj) = mesh.node_grid();
     let weights = surface_weights(mesh);
-    for (n, &g) in dofs.contact_dof.iter().enumerate() {
-        if g == NONE || !dofs.owns(g) {
-            continue;
-        }
+    for n in dofs.contact_nodes_of(dofs.rank) {
         let (i, j) = mesh.node_ij(n);
         debug_assert_eq!(j, nj - 1);
-        let d = [dofs.node_dofs[n][0], dofs.node_dofs[n][1], g, dofs.contact_dof_t[n]];
+        let d = dofs.contact_unknowns(n);
         let pos = |g: i32| gather_position(gathered, g);
         let drain = (dofs.drain_dof[n] != NONE).then(|| {
             let pq = [dofs.node_dofs[n][2], dofs.drain_dof[n]];

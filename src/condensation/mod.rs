@@ -167,13 +167,11 @@ impl ContactCondensation {
         let mut owned_nodes = 0..0;
         for rank in 0..dofs.size {
             let first = nodes.len();
-            for (n, &g) in dofs.contact_dof.iter().enumerate() {
-                if g != NONE && owner(g) == rank {
-                    let d = [dofs.node_dofs[n][0], dofs.node_dofs[n][1], g, dofs.contact_dof_t[n]];
-                    // the kernel's block rows are all this rank's (node-wise numbering)
-                    assert!(d.iter().all(|&x| x == NONE || owner(x) == rank), "a contact node's unknowns on two ranks");
-                    nodes.push(d);
-                }
+            for n in dofs.contact_nodes_of(rank) {
+                let d = dofs.contact_unknowns(n);
+                // the kernel's block rows are all this rank's (node-wise numbering)
+                assert!(d.iter().all(|&x| x == NONE || owner(x) == rank), "a contact node's unknowns on two ranks");
+                nodes.push(d);
             }
             if rank == dofs.rank {
                 owned_nodes = first..nodes.len();
