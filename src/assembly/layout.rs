@@ -144,49 +144,44 @@ impl CooLayout {
 
     /// The Jacobian's COO pattern: every (row, col), in value order.
     pub fn pattern(&self, disc: &Discretization) -> (Vec<i32>, Vec<i32>) {
-        let mut rows = Vec::with_capacity(self.n_values);
-        let mut cols = Vec::with_capacity(self.n_values);
-        let mut push = |r: i32, c: i32| {
-            rows.push(r);
-            cols.push(if r == NONE { NONE } else { c });
-        };
+        let mut pattern = Pattern { rows: Vec::with_capacity(self.n_values), cols: Vec::with_capacity(self.n_values) };
         for span in self.elements() {
             // an element's residual entries are its local dofs'
             let d = &disc.elem_dofs[span.residual];
             for &r in d {
                 for &c in d {
-                    push(r, c);
+                    pattern.push(r, c);
                 }
             }
         }
-        self.contact_pattern(disc, &mut push);
-        (rows, cols)
+        self.contact_pattern(disc, &mut pattern);
+        (pattern.rows, pattern.cols)
     }
 
-    /// The contact blocks' (row, col), in value order, through `push`.
-    fn contact_pattern(&self, disc: &Discretization, push: &mut impl FnMut(i32, i32)) {
+    /// The contact blocks' (row, col), in value order.
+    fn contact_pattern(&self, disc: &Discretization, pattern: &mut Pattern) {
         for span in &self.contact {
             let cn = &disc.contact[span.node];
             match span.block {
                 ContactBlock::Node => {
                     for &r in &cn.dofs {
                         for &c in &cn.dofs {
-                            push(r, c);
+                            pattern.push(r, c);
                         }
                     }
                 }
                 ContactBlock::ForceBalance { depth, .. } => {
                     for &r in &cn.dofs {
-                        push(r, depth);
+                        pattern.push(r, depth);
                     }
                     for &c in cn.dofs.iter().chain(&[depth]) {
-                        push(depth, c);
+                        pattern.push(depth, c);
                     }
                 }
                 ContactBlock::Drainage => {
                     let [p, q] = drain(cn);
                     for (r, c) in [(p, q), (q, q), (q, p)] {
-                        push(r, c);
+                        pattern.push(r, c);
                     }
                 }
             }
@@ -241,11 +236,8 @@ impl CooLayout {
     pub fn schur_layout(&self, disc: &Discretization) -> SchurLayout {
         let depth_without_nodes = disc.depth_unknown.is_some() && disc.contact.is_empty();
         assert!(disc.dofs.size == 1 && !depth_without_nodes, "the Schur path runs on one rank, with a contact window");
-        let (mut rows, mut cols) = (Vec::new(), Vec::new());
-        self.contact_pattern(disc, &mut |r, c| {
-            rows.push(r);
-            cols.push(if r == NONE { NONE } else { c });
-        });
+        let mut pattern = Pattern::default();
+        self.contact_pattern(disc, &mut pattern);
         let mut nodes = Vec::new();
         let mut globals: Vec<i32> = Vec::new();
         let mut multipliers = Vec::new();
@@ -261,13 +253,28 @@ impl CooLayout {
         }
         let constraints = multipliers.into_iter().chain(globals.iter().copied()).filter(|&g| g >= 0).collect();
         SchurLayout {
-            rows,
-            cols,
+            rows: pattern.rows,
+            cols: pattern.cols,
             bulk: self.contact_bulk_values(),
             nodes,
             globals,
             constraints,
         }
+    }
+}
+
+/// (row, col) pairs in value order.
+#[derive(Default)]
+struct Pattern {
+    rows: Vec<i32>,
+    cols: Vec<i32>,
+}
+
+impl Pattern {
+    /// An entry in an eliminated row keeps its place, with column NONE.
+    fn push(&mut self, r: i32, c: i32) {
+        self.rows.push(r);
+        self.cols.push(if r == NONE { NONE } else { c });
     }
 }
 
