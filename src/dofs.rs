@@ -140,7 +140,7 @@ fn displacement_components(scene: &Scene, mesh: &Mesh) -> Vec<[Component; 2]> {
 
 /// The pressure nodes: the vertices (every node for Q1-Q1) off a drained
 /// side. A sealed contact's drained-top nodes keep their pressure unknown:
-/// their drainage row (assembly::drainage_entries) picks no flux in contact
+/// their drainage row (assembly::contact_rows::drainage_entries) picks no flux in contact
 /// and p = 0 off it.
 fn pressure_nodes(scene: &Scene, mesh: &Mesh, sealed: &[bool]) -> Vec<bool> {
     let has_pressure = scene.material.has_pressure();
@@ -325,6 +325,22 @@ impl DofMap {
         index >= 0
             && (index as usize) >= self.rank_start[self.rank]
             && (index as usize) < self.rank_start[self.rank + 1]
+    }
+
+    /// The contact nodes whose normal multiplier `rank` owns (and with it
+    /// the node's other unknowns), in node order: the order of that rank's
+    /// contact blocks (`assembly::Discretization::contact`, and the
+    /// condensation's blocks gathered rank by rank).
+    pub fn contact_nodes_of(&self, rank: usize) -> impl Iterator<Item = usize> + '_ {
+        let owned = self.rank_start[rank]..self.rank_start[rank + 1];
+        self.contact_dof.iter().enumerate().filter(move |&(_, &g)| g != NONE && owned.contains(&(g as usize))).map(|(n, _)| n)
+    }
+
+    /// A contact node's unknowns [u_x, u_y, λ_n, λ_t], in the order of its
+    /// Jacobian block (`assembly::layout::ContactBlock::Node`); NONE where
+    /// eliminated (u_x on a roller) or absent (λ_t without friction).
+    pub fn contact_unknowns(&self, n: usize) -> [i32; 4] {
+        [self.node_dofs[n][0], self.node_dofs[n][1], self.contact_dof[n], self.contact_dof_t[n]]
     }
 
     /// This rank's owned contact multipliers.
