@@ -37,7 +37,8 @@ fn a_velocity_sweep_finds_the_friction_peak_and_draws_it() {
     }
     let fs: Vec<f64> = rows.iter().map(|r| r[col("F_s")].parse().unwrap()).collect();
     // non-monotonic in V_s: the middle velocity resists most (measured
-    // 0.62, 1.17, 0.23 N/m on this coarse mesh)
+    // 0.70, 1.43, 0.46 N/m on this coarse mesh with BDF2 and the surface
+    // layer; 0.62, 1.17, 0.23 with backward Euler and none)
     assert!(fs[1] > fs[0] && fs[1] > fs[2], "{fs:?}");
     let peaks = std::fs::read_to_string(out.join("peaks.csv")).unwrap();
     let peak: Vec<f64> = peaks.lines().nth(1).unwrap().split(',').skip(1).map(|v| v.parse().unwrap()).collect();
@@ -111,7 +112,7 @@ fn a_bad_sweep_file_is_refused_before_anything_runs() {
         ("[[variant]]\nlabel = \"w\"\nunset = [\"mesh.nothing\"]\n", "`mesh.nothing`"),
         ("[[variant]]\nlabel = \"w\"\n[[variant]]\nlabel = \"w\"\n", "line 11: `variant[1].label`: labels must be distinct"),
         ("mesh_depth = 3e-3\n", "line 8: `mesh_depth`: is only for steady sliding solved in the indenter's frame under depth control"),
-        ("set = { \"mesh.h_min\" = -1.0 }\n", "line 8: `set`: case \"u_n = 3.00 mm, V_s = 1.0000e0 mm/s\": `mesh.h_min`"),
+        ("set = { \"mesh.elements\" = \"Q3\" }\n", "line 8: `set`: case \"u_n = 3.00 mm, V_s = 1.0000e0 mm/s\": `mesh.elements`: value \"Q3\""),
         ("set = { \"material.shear_modulus.x\" = 1.0 }\n", "line 8: `set`: `material.shear_modulus.x`: `shear_modulus` is not a table in the base scene"),
         ("indent_steps = 0\n", "line 8: `indent_steps`: value 0 is not allowed: must be >= 1"),
     ] {
