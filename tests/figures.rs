@@ -169,3 +169,42 @@ fn static_friction_stage_of_the_gel_matches_the_nearly_incompressible_elastic_co
     assert!(o28 < 0.8 * og, "onset: nu = 0.28 {o28} vs gel {og}");
     svg_exists(&out, "Fs_vs_us.svg");
 }
+
+#[test]
+fn the_stick_and_sealed_relaxation_sweeps_run_their_variants() {
+    // the paths of configs/sweep_fig9b_stick.toml (a relaxation with
+    // friction whose variants change the stick) and sweep_sealed_relax.toml
+    // (a frictionless relaxation whose variant seals the contact), at the
+    // figures' scheme (BDF2, indent_steps, set) on the small domain
+    let common = "program = \"relaxation\"\ndepths = [3.0e-3]\ndistance = 2.0e-3\nsteps = 8\nindent_steps = 6\nhold = 1.0e6\nhold_steps = 30\nplots = [\"relaxation\"]\n\
+                  set = { \"solver.options\" = \"-ts_type bdf -ts_bdf_order 2\" }\n";
+    let (_, stick) = sweep(
+        "fig9b_stick_small",
+        "relax.toml",
+        &format!("{common}velocities = [5.0e-1]\nfrictions = [0.01]\n[[variant]]\nlabel = \"exact stick\"\n[[variant]]\nlabel = \"gamma 100 um\"\nset = {{ \"indenter.elastic_slip\" = 1.0e-4 }}\n"),
+    );
+    let (exact, elastic) = (num(&stick[0], "Fs_ratio_at"), num(&stick[1], "Fs_ratio_at"));
+    eprintln!("F_s(1e5 s)/F_s(0) at mu = 0.01: exact stick {exact:.4}, gamma = 100 um {elastic:.4}");
+    // an elastic slip keeps the stuck traction that exact stick reverses as
+    // the gel drains inwards (VERIFICATION.md, Figs. 8 and 9): the plateau
+    // rises with gamma (tests/elastic_stick.rs measured 0.021 and 0.24 on
+    // this mesh with backward Euler); at least three times here
+    assert!(exact.abs() < 0.15 && elastic > 3.0 * exact.abs(), "exact {exact}, gamma 100 um {elastic}");
+    let (_, sealed) = sweep(
+        "sealed_relax_small",
+        "relax.toml",
+        &format!("{common}velocities = [6.0e-4]\n[[variant]]\nlabel = \"top drained\"\n[[variant]]\nlabel = \"contact sealed\"\nset = {{ \"indenter.drainage\" = \"sealed\" }}\n"),
+    );
+    let (d, s) = (&sealed[0], &sealed[1]);
+    eprintln!(
+        "drained: F_s(0) {:.4} N/m, half-time {:.3} s; sealed: {:.4} N/m, {:.3} s",
+        num(d, "Fs_hold"),
+        num(d, "Fs_t_half"),
+        num(s, "Fs_hold"),
+        num(s, "Fs_t_half")
+    );
+    // sealing the contact keeps fluid under it: a smaller shear asymmetry
+    // that relaxes more slowly (full size: 2.6 times smaller, 1.46 times
+    // slower; VERIFICATION.md, "A sealed contact")
+    assert!(num(s, "Fs_hold") < num(d, "Fs_hold") && num(s, "Fs_t_half") > num(d, "Fs_t_half"), "{d:?}\n{s:?}");
+}
