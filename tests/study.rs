@@ -142,7 +142,8 @@ fn a_curve_output_is_compared_point_by_point_with_its_richardson_curve() {
     let worst = reference.iter().map(|&(t, p)| (mine(t) - p).abs()).fold(0.0, f64::max) / scale;
     assert!((worst - e[2]).abs() <= 5e-5 * e[2] + 1e-10, "recomputed {worst:e}, study {:e}", e[2]);
     // the ratio output: p_centre at the step nearest t = 20.4 s over its
-    // value at the last step by t = 1 s
+    // value at the last step by t = 1 s (study.csv prints it with 9
+    // significant digits: 1e-8 covers the rounding)
     let near = hist.iter().min_by(|a, b| (a["time"] - 20.4).abs().total_cmp(&(b["time"] - 20.4).abs())).unwrap()["p_centre"];
     let start = hist.iter().filter(|r| r["time"] <= 1.0 + 1e-12).last().unwrap()["p_centre"];
     let ratio = num(&table[2], "ratio:p_centre");
