@@ -63,7 +63,7 @@ impl Discretization {
         let (e0, e1) = self.dofs.elements;
         let mut lv = vec![0.0; self.n_loc];
         let nu = self.re.n_u;
-        let (mut sv, mut dx, mut dy) = (vec![0.0; nu], vec![0.0; nu], vec![0.0; nu]);
+        let (mut sv, mut grad) = (vec![0.0; nu], vec![0.0; nu * self.re.dim]);
         let mut out = Vec::with_capacity(self.scene.output.probes.len());
         for p in &self.scene.output.probes {
             let mut vals = [0.0; 3];
@@ -73,13 +73,13 @@ impl Discretization {
                     let (lo, h) = self.mesh.element_box(e);
                     let xi = 2.0 * (p.x - lo[0]) / h[0] - 1.0;
                     let eta = 2.0 * (p.y - lo[1]) / h[1] - 1.0;
-                    crate::fe::shape_2d(self.re.u_order, xi, eta, &mut sv, &mut dx, &mut dy);
+                    self.re.u_shape(&[xi, eta], &mut sv, &mut grad);
                     for k in 0..nu {
                         vals[0] += sv[k] * lv[2 * k];
                         vals[1] += sv[k] * lv[2 * k + 1];
                     }
                     if self.with_pressure {
-                        vals[2] = poroelastic::pressure_at(xi, eta, &lv[2 * nu..]);
+                        vals[2] = poroelastic::pressure_at(&[xi, eta], &lv[2 * nu..]);
                     }
                 }
             }

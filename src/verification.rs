@@ -90,7 +90,7 @@ pub fn squared_errors(disc: &Discretization, values: &[f64], reference: &Referen
         disc.physical_values(k, values, &mut local);
         let (lo, h) = disc.mesh.element_box(e0 + k);
         let det = 0.25 * h[0] * h[1];
-        for (q, &(xi, eta, w)) in re.qpoints.iter().enumerate() {
+        for (q, &([xi, eta, _], w)) in re.qpoints.iter().enumerate() {
             let x = lo[0] + 0.5 * (xi + 1.0) * h[0];
             let y = lo[1] + 0.5 * (eta + 1.0) * h[1];
             let (mut ux, mut uy) = (0.0, 0.0);
@@ -99,7 +99,7 @@ pub fn squared_errors(disc: &Discretization, values: &[f64], reference: &Referen
                 ux += n * local[2 * a];
                 uy += n * local[2 * a + 1];
             }
-            let p = if disc.with_pressure { poroelastic::pressure_at(xi, eta, &local[2 * nu..]) } else { 0.0 };
+            let p = if disc.with_pressure { poroelastic::pressure_at(&[xi, eta], &local[2 * nu..]) } else { 0.0 };
             let r = reference.fields(x, y, decay);
             let jxw = w * det;
             out[0] += ((ux - r[0]).powi(2) + (uy - r[1]).powi(2)) * jxw;

@@ -97,7 +97,7 @@ pub struct ContactNode {
 impl Discretization {
     pub fn new(scene: Scene, rank: usize, size: usize) -> Discretization {
         let mesh = Mesh::new(&scene.mesh);
-        let re = ReferenceElement::new(scene.mesh.elements);
+        let re = ReferenceElement::new(scene.mesh.elements, 2);
         let dofs = DofMap::new(&scene, &mesh, rank, size);
         let with_pressure = scene.material.has_pressure();
         let n_loc = poroelastic::local_size(&re, with_pressure);

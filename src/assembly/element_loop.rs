@@ -44,7 +44,7 @@ impl Discretization {
                 continue; // a reactions-only pass needs just the supported elements
             }
             let (_, h) = self.mesh.element_box(e0 + k);
-            self.pieces.matrices(h, dt, &mut a, &mut m);
+            self.pieces.matrices(&h, dt, &mut a, &mut m);
             if let Frame::Comoving { vx, supg, .. } = self.frame {
                 // the rate is the transport term, linear in U itself: the
                 // caller passes U as `u_t` and a shift of 1
@@ -84,10 +84,10 @@ impl Discretization {
             out.fill(0.0);
             return;
         }
-        poroelastic::convective_matrix(&self.re, h, vx, tau, out);
+        poroelastic::convective_matrix(&self.re, &h, vx, tau, out);
         let diffusivity = self.scene.material.diffusivity();
         if supg && diffusivity > 0.0 {
-            poroelastic::supg_matrix(&self.re, h, vx, tau, diffusivity, out);
+            poroelastic::supg_matrix(&self.re, &h, vx, tau, diffusivity, out);
         }
         // the material leaves through the right side when the indenter
         // moves left (vx < 0), and through the left one otherwise
@@ -95,7 +95,7 @@ impl Discretization {
         let (i, _) = self.mesh.element_ij(e);
         let on_outflow = if n_xi > 0.0 { i + 1 == self.mesh.nx } else { i == 0 };
         if on_outflow && self.scene.boundary.side(outflow).fluid != Some(crate::scene::FluidBc::Drained) {
-            poroelastic::outflow_edge_matrix(&self.re, h, vx, tau, n_xi, out);
+            poroelastic::outflow_edge_matrix(&self.re, &h, vx, tau, n_xi, out);
         }
         let n = self.n_loc;
         for v in &mut out[2 * self.re.n_u * n..] {

@@ -24,11 +24,12 @@ impl Discretization {
     /// Values of the fixed-stress matrix for step dt, in pattern order.
     pub fn schur_pre_values(&self, dt: f64, out: &mut Vec<f64>) {
         out.clear();
-        let mut block = [0.0; 16];
+        let np = self.re.n_p;
+        let mut block = vec![0.0; np * np];
         let (e0, _) = self.dofs.elements;
-        for k in 0..self.elem_p_split.len() / 4 {
+        for k in 0..self.elem_p_split.len() / np {
             let (_, h) = self.mesh.element_box(e0 + k);
-            poroelastic::fixed_stress_block(&self.re, h, &self.constants, dt, &mut block);
+            poroelastic::fixed_stress_block(&self.re, &h, &self.constants, dt, &mut block);
             let s2 = self.pressure_scale * self.pressure_scale;
             out.extend(block.iter().map(|v| v * s2));
         }

@@ -130,12 +130,12 @@ impl FieldWriter {
                 let i = self.nodes.binary_search(&node).unwrap();
                 disp[3 * i] = local[2 * a];
                 disp[3 * i + 1] = local[2 * a + 1];
-                let (xi, eta) = disc.re.u_node_ref(a);
-                pressure[i] = poroelastic::pressure_at(xi, eta, p);
-                let s = poroelastic::total_stress(&disc.re, h, &disc.constants, xi, eta, &local[..2 * nu], p);
+                let xi = disc.re.u_node_ref(a);
+                pressure[i] = poroelastic::pressure_at(&xi[..2], p);
+                let s = poroelastic::total_stress(&disc.re, &h, &disc.constants, &xi[..2], &local[..2 * nu], p);
                 let g = SLOTS as i32 * disc.dofs.node_global[node];
                 s_idx.extend_from_slice(&[g, g + 1, g + 2, g + 3]);
-                s_val.extend_from_slice(&[s[0], s[1], s[2], 1.0]);
+                s_val.extend_from_slice(&[s[0], s[1], s[3], 1.0]);
             }
         }
         self.stress.set_all(0.0)?;
