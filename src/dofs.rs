@@ -2,7 +2,7 @@
 //! their global numbers.
 //!
 //! Parallel layout: elements are split into contiguous ranges, one per rank
-//! (vertical strips, since element (i, j) has index i*ny + j). A node belongs
+//! (slabs across x, since x is the slowest index of the elements). A node belongs
 //! to the rank of the first element that touches it. Each rank's unknowns are
 //! numbered contiguously, rank by rank, so PETSc's ownership ranges are
 //! ours. Every rank computes the same map from the (replicated, cheap)
@@ -17,6 +17,10 @@ use crate::scene::{FluidBc, Scene, Side, SolidBc};
 
 /// No unknown here (eliminated).
 pub const NONE: i32 = -1;
+
+/// The pressure's slot in a node's unknowns [u_x, u_y, u_z, p] (u_z is
+/// NONE in 2D).
+pub const PRESSURE: usize = 3;
 
 /// Contiguous element range of `rank` among `size` ranks.
 pub fn element_range(n_elements: usize, rank: usize, size: usize) -> (usize, usize) {
@@ -39,10 +43,14 @@ fn element_owner(n_elements: usize, size: usize, e: usize) -> usize {
 pub struct DofMap {
     pub rank: usize,
     pub size: usize,
-    /// Global indices [u_x, u_y, p] per node (NONE where eliminated or absent).
-    pub node_dofs: Vec<[i32; 3]>,
+    /// Global indices [u_x, u_y, u_z, p] per node (NONE where eliminated
+    /// or absent: u_z in 2D). In this order a node's unknowns are numbered,
+    /// so the 2D numbering is [u_x, u_y, p] as it always was.
+    pub node_dofs: Vec<[i32; 4]>,
     /// The side whose condition eliminated a displacement component (for reactions).
-    pub constrained_by: Vec<[Option<Side>; 2]>,
+    pub constrained_by: Vec<[Option<Side>; 3]>,
+    /// 2 or 3: the displacement components per node.
+    pub dim: usize,
     /// Owner rank of each node.
     pub node_owner: Vec<u32>,
     /// Global number of each node in the node-wise layout (owned nodes contiguous per rank).
@@ -88,8 +96,8 @@ enum Component {
 /// rank derives the same from the replicated mesh, so the numbering needs
 /// no communication.
 struct NodeClass {
-    /// Per node, (u_x, u_y).
-    displacement: Vec<[Component; 2]>,
+    /// Per node, (u_x, u_y, u_z); u_z unused in 2D.
+    displacement: Vec<[Component; 3]>,
     /// Whether the node carries a pressure unknown.
     pressure: Vec<bool>,
     /// In the indenter's contact window: a normal multiplier (and a
@@ -116,8 +124,8 @@ impl NodeClass {
 
 /// The displacement components' kinds. Dirichlet wins over a plate link at
 /// corners, so the eliminations are applied after the links.
-fn displacement_components(scene: &Scene, mesh: &Mesh) -> Vec<[Component; 2]> {
-    let mut kind = vec![[Component::Free, Component::Free]; mesh.n_nodes()];
+fn displacement_components(scene: &Scene, mesh: &Mesh) -> Vec<[Component; 3]> {
+    let mut kind = vec![[Component::Free; 3]; mesh.n_nodes()];
     for (n, k) in kind.iter_mut().enumerate() {
         for side in mesh.node_sides(n) {
             if let SolidBc::Plate { .. } = scene.boundary.side(side).solid {
@@ -125,11 +133,19 @@ fn displacement_components(scene: &Scene, mesh: &Mesh) -> Vec<[Component; 2]> {
             }
         }
     }
+    // The sides across the horizontal axes first, then bottom and top, so
+    // that at an edge the later side's elimination is the one kept for the
+    // reactions, and x and z are treated alike (a fixed base takes both
+    // lateral components of its edge nodes from the rollers beside it, as
+    // the 2D base always has).
+    let order = |s: &Side| if s.normal_component() == 1 { 1 } else { 0 };
     for (n, k) in kind.iter_mut().enumerate() {
-        for side in mesh.node_sides(n) {
+        let mut sides: Vec<Side> = mesh.node_sides(n).collect();
+        sides.sort_by_key(order);
+        for side in sides {
             let c = side.normal_component();
             match scene.boundary.side(side).solid {
-                SolidBc::Fixed => *k = [Component::Eliminated(side), Component::Eliminated(side)],
+                SolidBc::Fixed => *k = [Component::Eliminated(side); 3],
                 SolidBc::Roller => k[c] = Component::Eliminated(side),
                 _ => {}
             }
@@ -156,11 +172,13 @@ fn pressure_nodes(scene: &Scene, mesh: &Mesh, sealed: &[bool]) -> Vec<bool> {
 /// The top-surface nodes the indenter can reach (its contact window): only
 /// they carry contact multipliers.
 fn contact_nodes(scene: &Scene, mesh: &Mesh) -> Vec<bool> {
-    let (_, nj) = mesh.node_grid();
+    let [_, nj, _] = mesh.node_grid();
     (0..mesh.n_nodes())
         .map(|n| {
-            let (i, j) = mesh.node_ij(n);
-            scene.indenter.as_ref().is_some_and(|ind| j == nj - 1 && mesh.xn[i] >= ind.window[0] && mesh.xn[i] <= ind.window[1])
+            let [i, j, _] = mesh.node_ijk(n);
+            scene.indenter.as_ref().is_some_and(|ind| {
+                j == nj - 1 && mesh.xn[i] >= ind.window[0] && mesh.xn[i] <= ind.window[1]
+            })
         })
         .collect()
 }
@@ -192,9 +210,12 @@ impl DofMap {
         DofMap {
             rank,
             size,
-            node_dofs: vec![[NONE; 3]; n_nodes],
-            constrained_by: vec![[None; 2]; n_nodes],
-            node_owner: (0..n_nodes).map(|n| element_owner(ne, size, mesh.first_element_of_node(n)) as u32).collect(),
+            node_dofs: vec![[NONE; 4]; n_nodes],
+            constrained_by: vec![[None; 3]; n_nodes],
+            dim: mesh.dim,
+            node_owner: (0..n_nodes)
+                .map(|n| element_owner(ne, size, mesh.first_element_of_node(n)) as u32)
+                .collect(),
             node_global: vec![NONE; n_nodes],
             rank_start: Vec::with_capacity(size + 1),
             node_rank_start: Vec::with_capacity(size + 1),
@@ -243,7 +264,7 @@ impl DofMap {
     /// components wait for `link_plate`: the plate's unknown is numbered
     /// last.
     fn number_fields(&mut self, n: usize, class: &NodeClass, next: &mut i32) {
-        for c in 0..2 {
+        for c in 0..self.dim {
             match class.displacement[n][c] {
                 Component::Free => {
                     self.node_dofs[n][c] = *next;
@@ -255,7 +276,7 @@ impl DofMap {
             }
         }
         if class.pressure[n] {
-            self.node_dofs[n][2] = *next;
+            self.node_dofs[n][PRESSURE] = *next;
             *next += 1;
             self.n_pressure += 1;
         }
@@ -359,7 +380,7 @@ impl DofMap {
         for d in &self.node_dofs {
             for (c, &g) in d.iter().enumerate() {
                 if self.owns(g) && self.plate.map(|(i, _)| i) != Some(g) {
-                    if c < 2 {
+                    if c < PRESSURE {
                         u.push(g);
                     } else {
                         p.push(g);

@@ -1,4 +1,5 @@
-//! Structured, graded quadrilateral meshes of a rectangle.
+//! Structured, graded meshes of a rectangle (quadrilaterals, plane strain)
+//! or of a box (hexahedra).
 //!
 //! The element edges along each axis are uniform (size `h_min`) inside the
 //! fine box and grow geometrically (ratio `growth`) towards the domain's
@@ -6,9 +7,14 @@
 //! exactly. Elements are therefore axis-aligned rectangles, which the finite
 //! element kernels use (constant diagonal Jacobian per element).
 //!
-//! Numbering: element (i, j) has index `i * ny + j` (i along x). Nodes lie on
-//! a grid of `(order*nx + 1) x (order*ny + 1)` points (order 2 adds the edge
-//! midpoints and centres of Q2), node (I, J) has index `I * NJ + J`.
+//! Numbering: element (i, j, k) has index `(i * nz + k) * ny + j` (i along
+//! x, j along y, k along z; x slowest, so that ranks own slabs across the
+//! sliding direction, as in 2D). Nodes lie on a grid of `(order*nx + 1) x
+//! (order*ny + 1) x (order*nz + 1)` points (order 2 adds the edge, face and
+//! cell midpoints), node (I, J, K) has index `(I * NK + K) * NJ + J`. A 2D
+//! mesh is the z-slice of one layer: nz = 1, a single node plane NK = 1 at
+//! z = 0, and elements of unit thickness (plane strain's per unit length),
+//! so its numbering is the 2D one, `i * ny + j` and `I * NJ + J`.
 //!
 //! The specification types ([`MeshSpec`], [`ElementPair`], [`Side`]) are
 //! defined here and re-exported by the scene, which validates them: the
@@ -45,10 +51,16 @@ pub struct MeshSpec {
     pub x: [f64; 2],
     /// [y_min, y_max], m
     pub y: [f64; 2],
+    /// [z_min, z_max], m: a 3D scene (hexahedra); absent in plane strain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<[f64; 2]>,
     pub elements: ElementPair,
     /// The uniform fine box [x0, x1] x [y0, y1], m.
     pub fine_x: [f64; 2],
     pub fine_y: [f64; 2],
+    /// The fine box across z (3D), m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fine_z: Option<[f64; 2]>,
     /// Element size in the fine box, m.
     pub h_min: f64,
     /// Geometric growth ratio of element sizes away from the fine box.
@@ -78,11 +90,23 @@ pub struct MeshSpec {
     pub refine_margin: f64,
 }
 
+impl MeshSpec {
+    /// 2 (plane strain) or 3.
+    pub fn dim(&self) -> usize {
+        if self.z.is_some() {
+            3
+        } else {
+            2
+        }
+    }
+}
+
 fn default_margin() -> f64 {
     crate::driver::edge_bands::EDGE_MARGIN
 }
 
-/// The four sides, in the order used everywhere: left, right, bottom, top.
+/// The sides, in the order used everywhere: left, right (x = min, max),
+/// bottom, top (y), and in 3D back, front (z = min, max).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Side {
@@ -90,24 +114,41 @@ pub enum Side {
     Right,
     Bottom,
     Top,
+    Back,
+    Front,
 }
 
 impl Side {
-    pub const ALL: [Side; 4] = [Side::Left, Side::Right, Side::Bottom, Side::Top];
+    pub const ALL: [Side; 6] = [
+        Side::Left,
+        Side::Right,
+        Side::Bottom,
+        Side::Top,
+        Side::Back,
+        Side::Front,
+    ];
+    /// The sides of a mesh of dimension `dim`: four in 2D, six in 3D.
+    pub fn of(dim: usize) -> &'static [Side] {
+        &Side::ALL[..2 * dim]
+    }
     pub fn name(self) -> &'static str {
         match self {
             Side::Left => "left",
             Side::Right => "right",
             Side::Bottom => "bottom",
             Side::Top => "top",
+            Side::Back => "back",
+            Side::Front => "front",
         }
     }
-    /// Component (0 = x, 1 = y) of the displacement normal to this side.
+    /// The axis normal to this side (0 = x, 1 = y, 2 = z): also the
+    /// component of the displacement normal to it.
     pub fn normal_component(self) -> usize {
-        match self {
-            Side::Left | Side::Right => 0,
-            Side::Bottom | Side::Top => 1,
-        }
+        self as usize / 2
+    }
+    /// True for the side at the axis's maximum.
+    pub fn is_max(self) -> bool {
+        self as usize % 2 == 1
     }
 }
 
@@ -285,27 +326,47 @@ pub fn mean_element_length(xe: &[f64], [lo, hi]: [f64; 2]) -> Option<f64> {
 pub fn cell_count(spec: &MeshSpec) -> usize {
     let nx = horizontal_axis(spec).len() - 1;
     let ny = vertical_axis(spec).len() - 1;
-    nx * ny
+    nx * ny * (depth_axis(spec).len() - 1)
+}
+
+/// The edges across z: `graded_axis` around the fine box in 3D; in 2D the
+/// one layer of unit thickness [0, 1] (see the module's notes).
+pub fn depth_axis(spec: &MeshSpec) -> Vec<f64> {
+    match (spec.z, spec.fine_z) {
+        (Some(z), fine) => {
+            let f = fine.unwrap_or(z);
+            graded_axis(z[0], z[1], f[0], f[1], spec.h_min, spec.growth)
+        }
+        (None, _) => vec![0.0, 1.0],
+    }
 }
 
 #[derive(Debug, Clone)]
 pub struct Mesh {
-    /// Element edge coordinates along x (nx + 1) and y (ny + 1).
+    /// 2 or 3.
+    pub dim: usize,
+    /// Element edge coordinates along x (nx + 1), y (ny + 1) and z (nz + 1;
+    /// [0, 1] in 2D).
     pub xe: Vec<f64>,
     pub ye: Vec<f64>,
+    pub ze: Vec<f64>,
     pub nx: usize,
     pub ny: usize,
+    /// 1 in 2D.
+    pub nz: usize,
     /// Displacement interpolation order (1 or 2): node grid spacing.
     pub order: usize,
-    /// Node grid coordinates along x (order*nx + 1) and y.
+    /// Node grid coordinates along x (order*nx + 1), y and z ([0] in 2D).
     pub xn: Vec<f64>,
     pub yn: Vec<f64>,
+    pub zn: Vec<f64>,
 }
 
 impl Mesh {
     pub fn new(spec: &MeshSpec) -> Mesh {
         let xe = horizontal_axis(spec);
         let ye = vertical_axis(spec);
+        let ze = depth_axis(spec);
         let order = spec.elements.displacement_order();
         let refine = |e: &[f64]| -> Vec<f64> {
             let mut n = Vec::with_capacity(order * (e.len() - 1) + 1);
@@ -317,118 +378,162 @@ impl Mesh {
             n.push(*e.last().unwrap());
             n
         };
-        let xn = refine(&xe);
-        let yn = refine(&ye);
+        let dim = spec.dim();
         Mesh {
+            dim,
             nx: xe.len() - 1,
             ny: ye.len() - 1,
+            nz: ze.len() - 1,
+            xn: refine(&xe),
+            yn: refine(&ye),
+            zn: if dim == 3 { refine(&ze) } else { vec![0.0] },
             xe,
             ye,
+            ze,
             order,
-            xn,
-            yn,
         }
     }
 
     pub fn n_elements(&self) -> usize {
-        self.nx * self.ny
+        self.nx * self.ny * self.nz
     }
 
-    /// Node grid dimensions (NI, NJ).
-    pub fn node_grid(&self) -> (usize, usize) {
-        (self.xn.len(), self.yn.len())
+    /// Node grid dimensions (NI, NJ, NK); NK = 1 in 2D.
+    pub fn node_grid(&self) -> [usize; 3] {
+        [self.xn.len(), self.yn.len(), self.zn.len()]
     }
 
     pub fn n_nodes(&self) -> usize {
-        self.xn.len() * self.yn.len()
+        self.xn.len() * self.yn.len() * self.zn.len()
     }
 
-    pub fn node_index(&self, i: usize, j: usize) -> usize {
-        i * self.yn.len() + j
+    /// The node at grid position [I, J, K] (K = 0 in 2D).
+    pub fn node_index(&self, [i, j, k]: [usize; 3]) -> usize {
+        (i * self.zn.len() + k) * self.yn.len() + j
     }
 
-    pub fn node_ij(&self, n: usize) -> (usize, usize) {
-        (n / self.yn.len(), n % self.yn.len())
+    /// The grid position [I, J, K] of node n.
+    pub fn node_ijk(&self, n: usize) -> [usize; 3] {
+        let (nj, nk) = (self.yn.len(), self.zn.len());
+        [n / (nj * nk), n % nj, (n / nj) % nk]
     }
 
-    pub fn node_coords(&self, n: usize) -> [f64; 2] {
-        let (i, j) = self.node_ij(n);
-        [self.xn[i], self.yn[j]]
+    /// Reference position of node n (z = 0 in 2D).
+    pub fn node_coords(&self, n: usize) -> [f64; 3] {
+        let [i, j, k] = self.node_ijk(n);
+        [self.xn[i], self.yn[j], self.zn[k]]
     }
 
-    pub fn element_ij(&self, e: usize) -> (usize, usize) {
-        (e / self.ny, e % self.ny)
+    /// The element's position [i, j, k] in the element grid.
+    pub fn element_ijk(&self, e: usize) -> [usize; 3] {
+        [
+            e / (self.ny * self.nz),
+            e % self.ny,
+            (e / self.ny) % self.nz,
+        ]
     }
 
-    /// Lower-left corner and size (hx, hy) of element e.
-    pub fn element_box(&self, e: usize) -> ([f64; 2], [f64; 2]) {
-        let (i, j) = self.element_ij(e);
+    /// The element at grid position [i, j, k].
+    pub fn element_index(&self, [i, j, k]: [usize; 3]) -> usize {
+        (i * self.nz + k) * self.ny + j
+    }
+
+    /// Lowest corner and size (hx, hy, hz) of element e; in 2D the corner's
+    /// z is 0 and hz = 1 (unit thickness). The kernels take `&h[..dim]`.
+    pub fn element_box(&self, e: usize) -> ([f64; 3], [f64; 3]) {
+        let [i, j, k] = self.element_ijk(e);
+        let (x, y, z) = (&self.xe, &self.ye, &self.ze);
         (
-            [self.xe[i], self.ye[j]],
-            [self.xe[i + 1] - self.xe[i], self.ye[j + 1] - self.ye[j]],
+            [x[i], y[j], z[k]],
+            [x[i + 1] - x[i], y[j + 1] - y[j], z[k + 1] - z[k]],
         )
     }
 
+    /// Nodes per element along each axis (order + 1 along x and y, and
+    /// along z in 3D; 1 along z in 2D).
+    fn element_span(&self) -> [usize; 3] {
+        let m = self.order + 1;
+        [m, m, if self.dim == 3 { m } else { 1 }]
+    }
+
     /// The element's displacement nodes in tensor order: local index
-    /// b*(order+1) + a for the node at offset (a, b) from the lower-left corner.
+    /// (c*m + b)*m + a for the node at offset (a, b, c) from the lowest corner.
     pub fn element_nodes(&self, e: usize, out: &mut Vec<usize>) {
-        let (i, j) = self.element_ij(e);
+        let [i, j, k] = self.element_ijk(e);
         out.clear();
         let o = self.order;
-        for b in 0..=o {
-            for a in 0..=o {
-                out.push(self.node_index(o * i + a, o * j + b));
+        let [ma, mb, mc] = self.element_span();
+        for c in 0..mc {
+            for b in 0..mb {
+                for a in 0..ma {
+                    out.push(self.node_index([o * i + a, o * j + b, o * k + c]));
+                }
             }
         }
     }
 
-    /// The element's corner nodes (pressure nodes), tensor order (0,0),(1,0),(0,1),(1,1).
-    pub fn element_corners(&self, e: usize) -> [usize; 4] {
-        let (i, j) = self.element_ij(e);
+    /// The element's corner nodes (pressure nodes), tensor order: (0,0),
+    /// (1,0), (0,1), (1,1)[, then the same at the far z].
+    pub fn element_corners(&self, e: usize) -> Vec<usize> {
+        let [i, j, k] = self.element_ijk(e);
         let o = self.order;
-        [
-            self.node_index(o * i, o * j),
-            self.node_index(o * (i + 1), o * j),
-            self.node_index(o * i, o * (j + 1)),
-            self.node_index(o * (i + 1), o * (j + 1)),
-        ]
+        let nc = if self.dim == 3 { 2 } else { 1 };
+        let mut out = Vec::with_capacity(4 * nc);
+        for c in 0..nc {
+            for b in 0..2 {
+                for a in 0..2 {
+                    out.push(self.node_index([o * (i + a), o * (j + b), o * (k + c)]));
+                }
+            }
+        }
+        out
     }
 
     /// True if node n is a corner of some element (carries pressure in Q2/Q1).
     pub fn is_vertex(&self, n: usize) -> bool {
-        let (i, j) = self.node_ij(n);
-        i % self.order == 0 && j % self.order == 0
+        self.node_ijk(n).iter().all(|&i| i % self.order == 0)
     }
 
     /// The sides node n lies on.
     pub fn node_sides(&self, n: usize) -> impl Iterator<Item = Side> {
-        let (i, j) = self.node_ij(n);
-        let (ni, nj) = self.node_grid();
-        let on = [i == 0, i == ni - 1, j == 0, j == nj - 1];
-        Side::ALL.into_iter().zip(on).filter(|(_, b)| *b).map(|(s, _)| s)
+        let ijk = self.node_ijk(n);
+        let grid = self.node_grid();
+        let dim = self.dim;
+        Side::of(dim).iter().copied().filter(move |s| {
+            let a = s.normal_component();
+            ijk[a] == if s.is_max() { grid[a] - 1 } else { 0 }
+        })
     }
 
-    /// Elements with an edge on a side.
+    /// Elements with a face (an edge in 2D) on a side.
     pub fn side_elements(&self, side: Side) -> Vec<usize> {
-        match side {
-            Side::Left => (0..self.ny).collect(),
-            Side::Right => (0..self.ny).map(|j| (self.nx - 1) * self.ny + j).collect(),
-            Side::Bottom => (0..self.nx).map(|i| i * self.ny).collect(),
-            Side::Top => (0..self.nx).map(|i| i * self.ny + self.ny - 1).collect(),
-        }
+        let a = side.normal_component();
+        let n = [self.nx, self.ny, self.nz];
+        let at = if side.is_max() { n[a] - 1 } else { 0 };
+        (0..self.n_elements())
+            .filter(|&e| self.element_ijk(e)[a] == at)
+            .collect()
     }
 
     /// Smallest element index touching node n (decides the node's owner rank).
     pub fn first_element_of_node(&self, n: usize) -> usize {
-        let (i, j) = self.node_ij(n);
+        let ijk = self.node_ijk(n);
         let o = self.order;
-        let ei = if i == 0 { 0 } else { (i.div_ceil(o) - 1).min(self.nx - 1) };
-        let ej = if j == 0 { 0 } else { (j.div_ceil(o) - 1).min(self.ny - 1) };
-        ei * self.ny + ej
+        let n_el = [self.nx, self.ny, self.nz];
+        let mut e = [0; 3];
+        for a in 0..3 {
+            e[a] = if ijk[a] == 0 {
+                0
+            } else {
+                (ijk[a].div_ceil(o) - 1).min(n_el[a] - 1)
+            };
+        }
+        self.element_index(e)
     }
 
-    /// The element containing point (x, y) (the lower one on shared edges).
-    pub fn locate(&self, x: f64, y: f64) -> Option<usize> {
+    /// The element containing point `p` (x, y[, z]; the lower one on shared
+    /// faces; z is ignored in 2D).
+    pub fn locate(&self, p: &[f64]) -> Option<usize> {
         let find = |e: &[f64], v: f64| -> Option<usize> {
             if v < e[0] || v > e[e.len() - 1] {
                 return None;
@@ -436,7 +541,12 @@ impl Mesh {
             let k = e.partition_point(|&c| c < v);
             Some(k.saturating_sub(1).min(e.len() - 2))
         };
-        Some(find(&self.xe, x)? * self.ny + find(&self.ye, y)?)
+        let k = if self.dim == 3 {
+            find(&self.ze, p[2])?
+        } else {
+            0
+        };
+        Some(self.element_index([find(&self.xe, p[0])?, find(&self.ye, p[1])?, k]))
     }
 }
 
@@ -472,9 +582,11 @@ mod tests {
         let spec = MeshSpec {
             x: [0.0, 1.0],
             y: [-1.0, 0.0],
+            z: None,
             elements: ElementPair::Q2Q1,
             fine_x: [0.0, 1.0],
             fine_y: [-0.1, 0.0],
+            fine_z: None,
             h_min: 0.01,
             growth: 1.3,
             surface_h: Some(0.01 / 16.0),
@@ -503,9 +615,11 @@ mod tests {
         let spec = MeshSpec {
             x: [-1.0, 1.0],
             y: [-1.0, 0.0],
+            z: None,
             elements: ElementPair::Q2Q1,
             fine_x: [-0.1, 0.1],
             fine_y: [-0.1, 0.0],
+            fine_z: None,
             h_min: 0.01,
             growth: 1.3,
             surface_h: None,
@@ -536,9 +650,11 @@ mod tests {
         let spec = MeshSpec {
             x: [0.0, 1.0],
             y: [0.0, 1.0],
+            z: None,
             elements: ElementPair::Q2Q1,
             fine_x: [0.0, 1.0],
             fine_y: [0.0, 1.0],
+            fine_z: None,
             h_min: 0.25,
             growth: 1.0,
             surface_h: None,

@@ -39,7 +39,7 @@ impl Discretization {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for k in 0..e1 - e0 {
             self.physical_values(k, values, &mut lv);
-            for &p in &lv[2 * self.re.n_u..] {
+            for &p in &lv[self.re.dim * self.re.n_u..] {
                 lo = lo.min(p);
                 hi = hi.max(p);
             }
@@ -57,29 +57,33 @@ impl Discretization {
         })
     }
 
-    /// [u_x, u_y, p] at each of the scene's probes, from the rank that owns
-    /// the element containing the point ([0, 0, 0] on the others).
-    pub fn probe_shares(&self, values: &[f64]) -> Vec<[f64; 3]> {
+    /// [u_x, u_y, u_z, p] at each of the scene's probes (u_z = 0 in 2D),
+    /// from the rank that owns the element containing the point (zeros on
+    /// the others).
+    pub fn probe_shares(&self, values: &[f64]) -> Vec<[f64; 4]> {
         let (e0, e1) = self.dofs.elements;
         let mut lv = vec![0.0; self.n_loc];
-        let nu = self.re.n_u;
-        let (mut sv, mut grad) = (vec![0.0; nu], vec![0.0; nu * self.re.dim]);
+        let (nu, dim) = (self.re.n_u, self.re.dim);
+        let (mut sv, mut grad) = (vec![0.0; nu], vec![0.0; nu * dim]);
         let mut out = Vec::with_capacity(self.scene.output.probes.len());
         for p in &self.scene.output.probes {
-            let mut vals = [0.0; 3];
-            if let Some(e) = self.mesh.locate(p.x, p.y) {
+            let mut vals = [0.0; 4];
+            let at = p.point();
+            if let Some(e) = self.mesh.locate(&at) {
                 if e >= e0 && e < e1 {
                     self.physical_values(e - e0, values, &mut lv);
                     let (lo, h) = self.mesh.element_box(e);
-                    let xi = 2.0 * (p.x - lo[0]) / h[0] - 1.0;
-                    let eta = 2.0 * (p.y - lo[1]) / h[1] - 1.0;
-                    self.re.u_shape(&[xi, eta], &mut sv, &mut grad);
+                    let xi: Vec<f64> = (0..dim)
+                        .map(|d| 2.0 * (at[d] - lo[d]) / h[d] - 1.0)
+                        .collect();
+                    self.re.u_shape(&xi, &mut sv, &mut grad);
                     for k in 0..nu {
-                        vals[0] += sv[k] * lv[2 * k];
-                        vals[1] += sv[k] * lv[2 * k + 1];
+                        for c in 0..dim {
+                            vals[c] += sv[k] * lv[dim * k + c];
+                        }
                     }
                     if self.with_pressure {
-                        vals[2] = poroelastic::pressure_at(&[xi, eta], &lv[2 * nu..]);
+                        vals[3] = poroelastic::pressure_at(&xi, &lv[dim * nu..]);
                     }
                 }
             }

@@ -150,36 +150,55 @@ pub struct Fields {
     pub rigid_body_modes: NullSpace,
 }
 
-/// The rigid-body modes (x and y translation, rotation) in the numbering of
-/// the displacement split, for GAMG on that block. The plate unknown moves
-/// with the y translation and not with the rotation (a rotated plate is not
-/// one vertical displacement).
+/// The rigid-body modes in the numbering of the displacement split, for
+/// GAMG on that block: the translations along each axis, then the
+/// rotations ω × x (about z in 2D; about z, x and y in 3D). The plate
+/// unknown moves with the translation along the plate's normal and not
+/// with a rotation (a rotated plate is not one normal displacement).
 fn rigid_body_modes(disc: &Discretization, owned_u: &[i32]) -> petsc::Result<NullSpace> {
     let comm = petsc::comm_world();
-    let plate = disc.dofs.plate.map(|(g, _)| g);
+    let plate = disc.dofs.plate;
+    let dim = disc.mesh.dim;
+    let rotations: &[[f64; 3]] = if dim == 3 {
+        &[[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+    } else {
+        &[[0.0, 0.0, 1.0]]
+    };
     let mut modes = Vec::new();
-    for m in 0..3 {
+    for m in 0..dim + rotations.len() {
         let mut v = Vector::new_mpi(comm, owned_u.len())?;
         {
             let mut a = v.write()?;
             a.fill(0.0);
             for (n, d) in disc.dofs.node_dofs.iter().enumerate() {
-                for (c, &g) in d.iter().enumerate().take(2) {
-                    if !disc.dofs.owns(g) || Some(g) == plate {
+                for (c, &g) in d.iter().enumerate().take(dim) {
+                    if !disc.dofs.owns(g) || Some(g) == plate.map(|(g, _)| g) {
                         continue;
                     }
                     let i = owned_u.binary_search(&g).expect("owned displacement dof");
-                    let [x, y] = disc.mesh.node_coords(n);
-                    a[i] = match (m, c) {
-                        (0, 0) | (1, 1) => 1.0,
-                        (2, 0) => -y,
-                        (2, 1) => x,
-                        _ => 0.0,
+                    a[i] = if m < dim {
+                        if c == m {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                    } else {
+                        let (w, x) = (rotations[m - dim], disc.mesh.node_coords(n));
+                        let cross = [
+                            w[1] * x[2] - w[2] * x[1],
+                            w[2] * x[0] - w[0] * x[2],
+                            w[0] * x[1] - w[1] * x[0],
+                        ];
+                        cross[c]
                     };
                 }
             }
-            if let Some(g) = plate.filter(|&g| disc.dofs.owns(g)) {
-                a[owned_u.binary_search(&g).unwrap()] = if m == 1 { 1.0 } else { 0.0 };
+            if let Some((g, side)) = plate.filter(|&(g, _)| disc.dofs.owns(g)) {
+                a[owned_u.binary_search(&g).unwrap()] = if m == side.normal_component() {
+                    1.0
+                } else {
+                    0.0
+                };
             }
         }
         modes.push(v);

@@ -20,7 +20,7 @@
 //! order (`checkpoint::node_order`): every rank computes the whole vector.
 
 use crate::checkpoint::node_order;
-use crate::dofs::{DofMap, NONE};
+use crate::dofs::{DofMap, NONE, PRESSURE};
 use crate::fe::lagrange_1d;
 use crate::mesh::Mesh;
 
@@ -46,14 +46,14 @@ pub fn transfer(from_mesh: &Mesh, from: &DofMap, values: &[f64], to_mesh: &Mesh,
     let (lambda_n, lambda_t, drain) = (old_density(&from.contact_dof), old_density(&from.contact_dof_t), old_density(&from.drain_dof));
     let old_x = &from_mesh.xn;
     let to_share = surface_share(to_mesh);
-    let (_, nj) = to_mesh.node_grid();
+    let [_, nj, _] = to_mesh.node_grid();
     for (n, d) in to.node_dofs.iter().enumerate() {
-        let [x, y] = to_mesh.node_coords(n);
+        let [x, y, _] = to_mesh.node_coords(n);
         let fields = interpolate(from_mesh, from, &value, x, y);
         for (c, &g) in d.iter().enumerate() {
             set(g, fields[c]);
         }
-        let (i, j) = to_mesh.node_ij(n);
+        let [i, j, _] = to_mesh.node_ijk(n);
         if j == nj - 1 {
             for (dofs, density) in [(&to.contact_dof, &lambda_n), (&to.contact_dof_t, &lambda_t), (&to.drain_dof, &drain)] {
                 set(dofs[n], linear(old_x, density, x) * to_share[i]);
@@ -70,18 +70,29 @@ pub fn transfer(from_mesh: &Mesh, from: &DofMap, values: &[f64], to_mesh: &Mesh,
     node_order(to).iter().map(|&g| new[g as usize]).collect()
 }
 
-/// (u_x, u_y, p) at (x, y): the old element's shape functions on its nodes'
-/// values (an eliminated unknown is 0, as every eliminated value is).
-fn interpolate(mesh: &Mesh, dofs: &DofMap, value: &impl Fn(i32) -> f64, x: f64, y: f64) -> [f64; 3] {
+/// (u_x, u_y, u_z = 0, p) at (x, y), in the slots of a node's unknowns:
+/// the old element's shape functions on its nodes' values (an eliminated
+/// unknown is 0, as every eliminated value is). Plane strain only: the
+/// steady solve's meshes are 2D.
+fn interpolate(
+    mesh: &Mesh,
+    dofs: &DofMap,
+    value: &impl Fn(i32) -> f64,
+    x: f64,
+    y: f64,
+) -> [f64; 4] {
+    assert_eq!(mesh.dim, 2, "a field carried between 3D meshes");
     let clamp = |v: f64, e: &[f64]| v.clamp(e[0], e[e.len() - 1]);
-    let e = mesh.locate(clamp(x, &mesh.xe), clamp(y, &mesh.ye)).expect("a point clamped into the mesh");
-    let ([x0, y0], [hx, hy]) = mesh.element_box(e);
+    let e = mesh
+        .locate(&[clamp(x, &mesh.xe), clamp(y, &mesh.ye)])
+        .expect("a point clamped into the mesh");
+    let ([x0, y0, _], [hx, hy, _]) = mesh.element_box(e);
     let (xi, eta) = (2.0 * (x - x0) / hx - 1.0, 2.0 * (y - y0) / hy - 1.0);
     let o = mesh.order;
     let (fx, fy) = (lagrange_1d(o, xi).0, lagrange_1d(o, eta).0);
     let mut nodes = Vec::with_capacity((o + 1) * (o + 1));
     mesh.element_nodes(e, &mut nodes);
-    let mut out = [0.0; 3];
+    let mut out = [0.0; 4];
     for (k, &node) in nodes.iter().enumerate() {
         let w = fx[k % (o + 1)] * fy[k / (o + 1)];
         for (c, v) in out.iter_mut().take(2).enumerate() {
@@ -91,7 +102,7 @@ fn interpolate(mesh: &Mesh, dofs: &DofMap, value: &impl Fn(i32) -> f64, x: f64, 
     // the pressure on the corners, bilinear (Q2/Q1 and Q1/Q1 alike)
     let (gx, gy) = (lagrange_1d(1, xi).0, lagrange_1d(1, eta).0);
     for (k, &node) in mesh.element_corners(e).iter().enumerate() {
-        out[2] += gx[k % 2] * gy[k / 2] * value(dofs.node_dofs[node][2]);
+        out[PRESSURE] += gx[k % 2] * gy[k / 2] * value(dofs.node_dofs[node][PRESSURE]);
     }
     out
 }
@@ -114,8 +125,12 @@ fn surface_share(mesh: &Mesh) -> Vec<f64> {
 /// The density (value over surface share) of the multipliers `dofs` at each
 /// top node, 0 where a node has none.
 fn surface_density(mesh: &Mesh, dofs: &[i32], value: &impl Fn(i32) -> f64) -> Vec<f64> {
-    let (_, nj) = mesh.node_grid();
-    surface_share(mesh).iter().enumerate().map(|(i, s)| value(dofs[mesh.node_index(i, nj - 1)]) / s).collect()
+    let [_, nj, _] = mesh.node_grid();
+    surface_share(mesh)
+        .iter()
+        .enumerate()
+        .map(|(i, s)| value(dofs[mesh.node_index([i, nj - 1, 0])]) / s)
+        .collect()
 }
 
 /// Piecewise-linear interpolation of (xs, ys) at x, constant beyond the ends.
@@ -188,15 +203,15 @@ velocity = 0.7e-3
     fn sample(mesh: &Mesh, dofs: &DofMap, u: impl Fn(f64, f64) -> [f64; 3], rho: f64) -> Vec<f64> {
         let mut by_global = vec![0.0; dofs.n_global()];
         let share = surface_share(mesh);
-        let (_, nj) = mesh.node_grid();
+        let [_, nj, _] = mesh.node_grid();
         for (n, d) in dofs.node_dofs.iter().enumerate() {
-            let [x, y] = mesh.node_coords(n);
+            let [x, y, _] = mesh.node_coords(n);
             for (c, &g) in d.iter().enumerate() {
                 if g != NONE {
-                    by_global[g as usize] = u(x, y)[c];
+                    by_global[g as usize] = u(x, y)[if c == PRESSURE { 2 } else { c }];
                 }
             }
-            let (i, j) = mesh.node_ij(n);
+            let [i, j, _] = mesh.node_ijk(n);
             if j == nj - 1 && dofs.contact_dof[n] != NONE {
                 by_global[dofs.contact_dof[n] as usize] = rho * share[i];
             }

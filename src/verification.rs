@@ -15,7 +15,8 @@ use crate::scene::{ReferenceKind, Scene, SolidBc, Spacing};
 pub enum Reference {
     /// Column with its drained, loaded top at y = `top`.
     Terzaghi { solution: Terzaghi, top: f64 },
-    /// Quarter specimen [0, a] x [0, b] (symmetry lines on the axes).
+    /// Quarter specimen [0, a] x [0, b] (symmetry lines on the axes; in 3D
+    /// a slab of it extruded in z between rollers).
     Mandel(Mandel),
 }
 
@@ -43,7 +44,14 @@ impl Reference {
                 }
             }
             ReferenceKind::Mandel => {
-                let force = scene.boundary.plate().map(|(_, f)| -f.value(scene.end_time())).unwrap_or(0.0);
+                // the plane problem's force per unit length: a 3D slab's
+                // plate carries it over its depth (N, not N/m)
+                let depth = scene.mesh.z.map_or(1.0, |z| z[1] - z[0]);
+                let force = scene
+                    .boundary
+                    .plate()
+                    .map(|(_, f)| -f.value(scene.end_time()) / depth)
+                    .unwrap_or(0.0);
                 Reference::Mandel(Mandel::new(
                     x[1] - x[0],
                     y[1] - y[0],
@@ -82,27 +90,40 @@ pub fn decays(scene: &Scene, t: f64, steps: usize) -> (Decay, Option<Decay>) {
 /// Squared L2 norms over this rank's elements: [‖u_h − u‖², ‖p_h − p‖², ‖u‖², ‖p‖²].
 pub fn squared_errors(disc: &Discretization, values: &[f64], reference: &Reference, decay: Decay) -> [f64; 4] {
     let re = &disc.re;
-    let nu = re.n_u;
+    let (nu, dim) = (re.n_u, re.dim);
     let mut local = vec![0.0; disc.n_loc];
     let mut out = [0.0; 4];
     let (e0, e1) = disc.dofs.elements;
     for k in 0..(e1 - e0) {
         disc.physical_values(k, values, &mut local);
         let (lo, h) = disc.mesh.element_box(e0 + k);
-        let det = 0.25 * h[0] * h[1];
-        for (q, &([xi, eta, _], w)) in re.qpoints.iter().enumerate() {
-            let x = lo[0] + 0.5 * (xi + 1.0) * h[0];
-            let y = lo[1] + 0.5 * (eta + 1.0) * h[1];
-            let (mut ux, mut uy) = (0.0, 0.0);
+        // the volume of the reference element's map (the same product as
+        // the kernels': 0.25 hx hy in 2D)
+        let det = h[..dim].iter().fold(1.0, |d, &hd| d * 0.5 * hd);
+        for (q, &(xq, w)) in re.qpoints.iter().enumerate() {
+            let x = lo[0] + 0.5 * (xq[0] + 1.0) * h[0];
+            let y = lo[1] + 0.5 * (xq[1] + 1.0) * h[1];
+            let mut u = [0.0; 3];
             for a in 0..nu {
                 let n = re.u_val[q * nu + a];
-                ux += n * local[2 * a];
-                uy += n * local[2 * a + 1];
+                for c in 0..dim {
+                    u[c] += n * local[dim * a + c];
+                }
             }
-            let p = if disc.with_pressure { poroelastic::pressure_at(&[xi, eta], &local[2 * nu..]) } else { 0.0 };
+            let p = if disc.with_pressure {
+                poroelastic::pressure_at(&xq[..dim], &local[dim * nu..])
+            } else {
+                0.0
+            };
+            // the references are plane fields (u_x, u_y, p)(x, y): a 3D
+            // slab extruded in z has u_z = 0, and any u_z is error
             let r = reference.fields(x, y, decay);
             let jxw = w * det;
-            out[0] += ((ux - r[0]).powi(2) + (uy - r[1]).powi(2)) * jxw;
+            let mut du2 = (u[0] - r[0]).powi(2) + (u[1] - r[1]).powi(2);
+            if dim == 3 {
+                du2 += u[2] * u[2];
+            }
+            out[0] += du2 * jxw;
             out[1] += (p - r[2]).powi(2) * jxw;
             out[2] += (r[0] * r[0] + r[1] * r[1]) * jxw;
             out[3] += r[2] * r[2] * jxw;

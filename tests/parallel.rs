@@ -4,7 +4,6 @@
 
 mod common;
 use common::*;
-use std::process::Command;
 
 /// The same linear run on 1 and 2 ranks (tests/common::assert_same_linear_run):
 /// every column to 1e-8 of its physical scale, so that a reaction along a
@@ -15,38 +14,6 @@ use std::process::Command;
 /// partition's interface is 1e-3 of the scale or more.
 fn compare_histories(a: &std::path::Path, b: &std::path::Path) {
     assert_same_linear_run("2 ranks", &history(a), &history(b), 1e-8);
-}
-
-/// Field values of the last output step through the meshio reader, as
-/// (x, y) -> (pressure, stress_yy), so that points duplicated between
-/// rank pieces compare equal.
-fn fields(out: &std::path::Path) -> Vec<((i64, i64), [f64; 3])> {
-    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
-    let json = out.join("fields.json");
-    let o = Command::new("python3")
-        .arg(&script)
-        .arg(out.join("fields.pvd"))
-        .arg("--dump-json")
-        .arg(&json)
-        .output()
-        .expect("python3 is needed for the VTK read-back (scripts/test installs meshio)");
-    assert!(o.status.success(), "read_vtk.py failed (is meshio installed? scripts/test installs it): {}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let pts = v["points"].as_array().unwrap();
-    let p = v["point_data"]["pressure"]["values"].as_array().unwrap();
-    let s = v["point_data"]["stress_yy"]["values"].as_array().unwrap();
-    let d = v["point_data"]["displacement"]["values"].as_array().unwrap();
-    let mut out: Vec<((i64, i64), [f64; 3])> = pts
-        .iter()
-        .enumerate()
-        .map(|(i, xy)| {
-            let key = ((xy[0].as_f64().unwrap() * 1e9).round() as i64, (xy[1].as_f64().unwrap() * 1e9).round() as i64);
-            (key, [p[i].as_f64().unwrap(), s[i].as_f64().unwrap(), d[i][1].as_f64().unwrap()])
-        })
-        .collect();
-    out.sort_by_key(|a| a.0);
-    out.dedup_by(|a, b| a.0 == b.0);
-    out
 }
 
 #[test]

@@ -5,7 +5,7 @@
 //! indenter's circle read from them.
 
 use super::layout::CooLayout;
-use crate::dofs::{DofMap, NONE};
+use crate::dofs::{DofMap, NONE, PRESSURE};
 use crate::fe::ReferenceElement;
 use crate::mesh::Mesh;
 use crate::physics::contact::Circle;
@@ -97,7 +97,7 @@ pub struct ContactNode {
 impl Discretization {
     pub fn new(scene: Scene, rank: usize, size: usize) -> Discretization {
         let mesh = Mesh::new(&scene.mesh);
-        let re = ReferenceElement::new(scene.mesh.elements, 2);
+        let re = ReferenceElement::new(scene.mesh.elements, mesh.dim);
         let dofs = DofMap::new(&scene, &mesh, rank, size);
         let with_pressure = scene.material.has_pressure();
         let n_loc = poroelastic::local_size(&re, with_pressure);
@@ -112,8 +112,12 @@ impl Discretization {
         let (elem_dofs, elem_constraint) = element_dofs(&mesh, &dofs, with_pressure, n_loc);
         let gathered = gather_list(&mesh, &dofs, &elem_dofs);
         let depth_unknown = dofs.indenter.map(|g| (g, gather_position(&gathered, g)));
-        let elem_gather = elem_dofs.iter().map(|&g| gather_position(&gathered, g)).collect();
-        let (elem_p_split, n_owned_pressure) = pressure_split(&dofs, &elem_dofs, with_pressure, 2 * re.n_u, n_loc);
+        let elem_gather = elem_dofs
+            .iter()
+            .map(|&g| gather_position(&gathered, g))
+            .collect();
+        let (elem_p_split, n_owned_pressure) =
+            pressure_split(&dofs, &elem_dofs, with_pressure, re.dim * re.n_u, n_loc);
         let contact = contact_nodes(&mesh, &dofs, &gathered);
         let layout = CooLayout::new(dofs.elements.1 - dofs.elements.0, n_loc, &contact, depth_unknown.map(|(g, _)| g));
         Discretization {
@@ -156,7 +160,7 @@ impl Discretization {
     pub fn physical_values(&self, k: usize, gathered: &[f64], out: &mut [f64]) {
         self.local_values(k, gathered, out);
         if self.with_pressure {
-            for v in &mut out[2 * self.re.n_u..] {
+            for v in &mut out[self.re.dim * self.re.n_u..] {
                 *v *= self.pressure_scale;
             }
         }
@@ -219,14 +223,14 @@ fn element_dofs(mesh: &Mesh, dofs: &DofMap, with_pressure: bool, n_loc: usize) -
     for e in e0..e1 {
         mesh.element_nodes(e, &mut nodes);
         for &n in &nodes {
-            for c in 0..2 {
+            for c in 0..mesh.dim {
                 elem_dofs.push(dofs.node_dofs[n][c]);
                 elem_constraint.push(dofs.constrained_by[n][c].map(|s| (s, c)));
             }
         }
         if with_pressure {
             for n in mesh.element_corners(e) {
-                elem_dofs.push(dofs.node_dofs[n][2]);
+                elem_dofs.push(dofs.node_dofs[n][PRESSURE]);
                 elem_constraint.push(None);
             }
         }
@@ -268,8 +272,19 @@ fn gather_position(gathered: &[i32], g: i32) -> u32 {
 /// global order, which is the global order itself (ranks own contiguous
 /// ranges): a pressure dof's split index is its rank among all pressure
 /// dofs.
-fn pressure_split(dofs: &DofMap, elem_dofs: &[i32], with_pressure: bool, po: usize, n_loc: usize) -> (Vec<i32>, usize) {
-    let mut all_p: Vec<i32> = dofs.node_dofs.iter().map(|d| d[2]).filter(|&g| g != NONE).collect();
+fn pressure_split(
+    dofs: &DofMap,
+    elem_dofs: &[i32],
+    with_pressure: bool,
+    po: usize,
+    n_loc: usize,
+) -> (Vec<i32>, usize) {
+    let mut all_p: Vec<i32> = dofs
+        .node_dofs
+        .iter()
+        .map(|d| d[PRESSURE])
+        .filter(|&g| g != NONE)
+        .collect();
     all_p.sort_unstable();
     let n_owned_pressure = all_p.iter().filter(|&&g| dofs.owns(g)).count();
     let mut elem_p_split = Vec::new();
@@ -287,20 +302,21 @@ fn pressure_split(dofs: &DofMap, elem_dofs: &[i32], with_pressure: bool, po: usi
 /// weights and their unknowns' positions in the gather list.
 fn contact_nodes(mesh: &Mesh, dofs: &DofMap, gathered: &[i32]) -> Vec<ContactNode> {
     let mut contact = Vec::new();
-    let (_, nj) = mesh.node_grid();
+    let [_, nj, _] = mesh.node_grid();
     let weights = surface_weights(mesh);
     for n in dofs.contact_nodes_of(dofs.rank) {
-        let (i, j) = mesh.node_ij(n);
+        let [i, j, _] = mesh.node_ijk(n);
         debug_assert_eq!(j, nj - 1);
+        let [x, y, _] = mesh.node_coords(n);
         let d = dofs.contact_unknowns(n);
         let pos = |g: i32| gather_position(gathered, g);
         let drain = (dofs.drain_dof[n] != NONE).then(|| {
-            let pq = [dofs.node_dofs[n][2], dofs.drain_dof[n]];
+            let pq = [dofs.node_dofs[n][PRESSURE], dofs.drain_dof[n]];
             (pq, [pos(pq[0]), pos(pq[1])])
         });
         contact.push(ContactNode {
             node: n,
-            x_ref: mesh.node_coords(n),
+            x_ref: [x, y],
             dofs: d,
             gather: [pos(d[0]), pos(d[1]), pos(d[2]), pos(d[3])],
             weight: weights[i],

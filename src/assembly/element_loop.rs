@@ -44,7 +44,8 @@ impl Discretization {
                 continue; // a reactions-only pass needs just the supported elements
             }
             let (_, h) = self.mesh.element_box(e0 + k);
-            self.pieces.matrices(&h, dt, &mut a, &mut m);
+            let h = &h[..self.mesh.dim];
+            self.pieces.matrices(h, dt, &mut a, &mut m);
             if let Frame::Comoving { vx, supg, .. } = self.frame {
                 // the rate is the transport term, linear in U itself: the
                 // caller passes U as `u_t` and a shift of 1
@@ -79,26 +80,44 @@ impl Discretization {
 
     /// The transport matrix of element `e` in the pressure row scaling,
     /// with the outflow side's edge term where the element touches it.
-    fn convective_matrix(&self, e: usize, h: [f64; 2], vx: f64, tau: f64, supg: bool, out: &mut [f64]) {
+    fn convective_matrix(
+        &self,
+        e: usize,
+        h: &[f64],
+        vx: f64,
+        tau: f64,
+        supg: bool,
+        out: &mut [f64],
+    ) {
         if !self.with_pressure {
             out.fill(0.0);
             return;
         }
-        poroelastic::convective_matrix(&self.re, &h, vx, tau, out);
+        poroelastic::convective_matrix(&self.re, h, vx, tau, out);
         let diffusivity = self.scene.material.diffusivity();
         if supg && diffusivity > 0.0 {
-            poroelastic::supg_matrix(&self.re, &h, vx, tau, diffusivity, out);
+            poroelastic::supg_matrix(&self.re, h, vx, tau, diffusivity, out);
         }
         // the material leaves through the right side when the indenter
         // moves left (vx < 0), and through the left one otherwise
-        let (outflow, n_xi) = if vx < 0.0 { (Side::Right, 1.0) } else { (Side::Left, -1.0) };
-        let (i, _) = self.mesh.element_ij(e);
-        let on_outflow = if n_xi > 0.0 { i + 1 == self.mesh.nx } else { i == 0 };
-        if on_outflow && self.scene.boundary.side(outflow).fluid != Some(crate::scene::FluidBc::Drained) {
-            poroelastic::outflow_edge_matrix(&self.re, &h, vx, tau, n_xi, out);
+        let (outflow, n_xi) = if vx < 0.0 {
+            (Side::Right, 1.0)
+        } else {
+            (Side::Left, -1.0)
+        };
+        let [i, _, _] = self.mesh.element_ijk(e);
+        let on_outflow = if n_xi > 0.0 {
+            i + 1 == self.mesh.nx
+        } else {
+            i == 0
+        };
+        if on_outflow
+            && self.scene.boundary.side(outflow).fluid != Some(crate::scene::FluidBc::Drained)
+        {
+            poroelastic::outflow_edge_matrix(&self.re, h, vx, tau, n_xi, out);
         }
         let n = self.n_loc;
-        for v in &mut out[2 * self.re.n_u * n..] {
+        for v in &mut out[self.re.dim * self.re.n_u * n..] {
             *v *= self.pressure_scale;
         }
     }

@@ -1,6 +1,6 @@
 //! The fixed-stress preconditioning matrix of the pressure Schur
-//! complement (poroelastic scenes): one 4 x 4 block per element on its
-//! pressure corners, in the pressure split's numbering.
+//! complement (poroelastic scenes): one n_p x n_p block per element on its
+//! pressure corners (4 in 2D, 8 in 3D), in the pressure split's numbering.
 
 use super::Discretization;
 use crate::dofs::NONE;
@@ -10,7 +10,7 @@ impl Discretization {
     /// COO pattern of the fixed-stress Schur preconditioning matrix (pressure split numbering).
     pub fn schur_pre_pattern(&self) -> (Vec<i32>, Vec<i32>) {
         let (mut rows, mut cols) = (Vec::new(), Vec::new());
-        for d in self.elem_p_split.chunks(4) {
+        for d in self.elem_p_split.chunks(self.re.n_p) {
             for &r in d {
                 for &c in d {
                     rows.push(r);
@@ -29,7 +29,13 @@ impl Discretization {
         let (e0, _) = self.dofs.elements;
         for k in 0..self.elem_p_split.len() / np {
             let (_, h) = self.mesh.element_box(e0 + k);
-            poroelastic::fixed_stress_block(&self.re, &h, &self.constants, dt, &mut block);
+            poroelastic::fixed_stress_block(
+                &self.re,
+                &h[..self.mesh.dim],
+                &self.constants,
+                dt,
+                &mut block,
+            );
             let s2 = self.pressure_scale * self.pressure_scale;
             out.extend(block.iter().map(|v| v * s2));
         }

@@ -38,4 +38,4 @@ pub use petsc_adapter::Simulation;
 
 /// Sum of internal forces at eliminated displacement dofs, per side and
 /// component (this rank's elements only; sum over ranks for the total).
-pub type Reactions = [[f64; 2]; 4];
+pub type Reactions = [[f64; 3]; 6];

@@ -118,7 +118,7 @@ impl Simulation {
     pub fn reactions(&mut self, u: &Vector) -> petsc::Result<Reactions> {
         let ug = self.scatter.gather(u)?.to_vec();
         let zeros = vec![0.0; ug.len()];
-        let mut reac = [[0.0; 2]; 4];
+        let mut reac = [[0.0; 3]; 6];
         // u_t only enters the pressure rows, which carry no reactions
         self.disc.assemble(
             0.0,

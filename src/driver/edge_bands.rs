@@ -165,9 +165,11 @@ mod tests {
         MeshSpec {
             x: [-1.0, 1.0],
             y: [-1.0, 0.0],
+            z: None,
             elements: crate::mesh::ElementPair::Q2Q1,
             fine_x: [-10.0, 10.0],
             fine_y: [-1.0, 0.0],
+            fine_z: None,
             h_min: 0.25,
             growth: 1.3,
             surface_h: None,

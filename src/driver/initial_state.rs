@@ -91,15 +91,19 @@ fn remap_contact_window(disc: &crate::assembly::Discretization, values: &[f64], 
         // windows must then match as they are
         return None;
     }
-    let (_, nj) = mesh.node_grid();
+    let [_, nj, _] = mesh.node_grid();
     let mut out = Vec::with_capacity(values.len());
     let mut at = 0;
     for (n, d) in dofs.node_dofs.iter().enumerate() {
         let own = d.iter().filter(|&&g| g != NONE).count();
         out.extend_from_slice(values.get(at..at + own)?);
         at += own;
-        let (i, j) = mesh.node_ij(n);
-        let had = if j == nj - 1 && mesh.xn[i] >= window[0] && mesh.xn[i] <= window[1] { 1 + frictional as usize } else { 0 };
+        let [i, j, _] = mesh.node_ijk(n);
+        let had = if j == nj - 1 && mesh.xn[i] >= window[0] && mesh.xn[i] <= window[1] {
+            1 + frictional as usize
+        } else {
+            0
+        };
         let source = values.get(at..at + had)?;
         at += had;
         for (k, g) in [dofs.contact_dof[n], dofs.contact_dof_t[n]].into_iter().enumerate() {

@@ -144,11 +144,25 @@ impl ContactMeasures {
     }
 }
 
+/// Side s's reaction in the flat sum of the ranks' `Reactions`.
+fn reac_of(total: &[f64], s: Side) -> [f64; 3] {
+    let at = 3 * s as usize;
+    [total[at], total[at + 1], total[at + 2]]
+}
+
 /// Sides whose reactions are reported (those with eliminated displacements).
 fn reaction_sides(scene: &Scene) -> Vec<Side> {
-    Side::ALL
-        .into_iter()
-        .filter(|&s| matches!(scene.boundary.side(s).solid, SolidBc::Fixed | SolidBc::Roller))
+    scene
+        .boundary
+        .sides()
+        .iter()
+        .copied()
+        .filter(|&s| {
+            matches!(
+                scene.boundary.side(s).solid,
+                SolidBc::Fixed | SolidBc::Roller
+            )
+        })
         .collect()
 }
 
@@ -158,14 +172,16 @@ fn reaction_sides(scene: &Scene) -> Vec<Side> {
 /// the probe values.
 #[derive(Debug, Clone)]
 pub struct StateMeasures {
-    /// (side, [R_x, R_y]) in N/m.
-    pub reactions: Vec<(Side, [f64; 2])>,
+    /// (side, [R_x, R_y, R_z]) in N/m (N in 3D; R_z is 0 in 2D).
+    pub reactions: Vec<(Side, [f64; 3])>,
+    /// 2 or 3: which reaction components are columns.
+    pub dim: usize,
     /// (p_min, p_max), Pa.
     pub pressure_range: Option<(f64, f64)>,
     /// (displacement m, force N/m).
     pub plate: Option<(f64, f64)>,
-    /// (probe name, [u_x m, u_y m, p Pa]).
-    pub probes: Vec<(String, [f64; 3])>,
+    /// (probe name, [u_x m, u_y m, u_z m, p Pa]).
+    pub probes: Vec<(String, [f64; 4])>,
 }
 
 impl StateMeasures {
@@ -173,6 +189,9 @@ impl StateMeasures {
         for s in reaction_sides(scene) {
             columns.add(format!("reaction_x_{}", s.name()));
             columns.add(format!("reaction_y_{}", s.name()));
+            if scene.mesh.dim() == 3 {
+                columns.add(format!("reaction_z_{}", s.name()));
+            }
         }
         if scene.material.has_pressure() {
             columns.add("p_min");
@@ -183,7 +202,12 @@ impl StateMeasures {
             columns.add("plate_force");
         }
         for p in &scene.output.probes {
-            for f in ["ux", "uy", "p"] {
+            let fields: &[&str] = if scene.mesh.dim() == 3 {
+                &["ux", "uy", "uz", "p"]
+            } else {
+                &["ux", "uy", "p"]
+            };
+            for f in fields {
                 columns.add(format!("{f}_{}", p.name));
             }
         }
@@ -194,7 +218,10 @@ impl StateMeasures {
         let flat: Vec<f64> = reac.iter().flatten().copied().collect();
         let mut total = vec![0.0; flat.len()];
         world.all_reduce_into(&flat[..], &mut total[..], SystemOperation::sum());
-        let reactions = reaction_sides(&sim.disc.scene).into_iter().map(|s| (s, [total[2 * s as usize], total[2 * s as usize + 1]])).collect();
+        let reactions = reaction_sides(&sim.disc.scene)
+            .into_iter()
+            .map(|s| (s, reac_of(&total, s)))
+            .collect();
         let values = sim.gather(u)?;
         let disc = &sim.disc;
         let pressure_range = disc.pressure_range(&values).map(|(lo, hi)| {
@@ -216,14 +243,34 @@ impl StateMeasures {
         }
         let mut sum = sum.into_iter();
         let plate = plate.map(|force: Program| (sum.next().expect("plate value"), force.value(t)));
-        let probes = disc.scene.output.probes.iter().map(|p| (p.name.clone(), [0; 3].map(|_| sum.next().expect("probe value")))).collect();
-        Ok(StateMeasures { reactions, pressure_range, plate, probes })
+        let probes = disc
+            .scene
+            .output
+            .probes
+            .iter()
+            .map(|p| {
+                (
+                    p.name.clone(),
+                    [0; 4].map(|_| sum.next().expect("probe value")),
+                )
+            })
+            .collect();
+        Ok(StateMeasures {
+            reactions,
+            pressure_range,
+            plate,
+            probes,
+            dim: disc.mesh.dim,
+        })
     }
 
     pub fn record(&self, row: &mut Row) {
         for (s, r) in &self.reactions {
             row.set(&format!("reaction_x_{}", s.name()), r[0]);
             row.set(&format!("reaction_y_{}", s.name()), r[1]);
+            if self.dim == 3 {
+                row.set(&format!("reaction_z_{}", s.name()), r[2]);
+            }
         }
         if let Some((lo, hi)) = self.pressure_range {
             row.set("p_min", lo);
@@ -236,7 +283,10 @@ impl StateMeasures {
         for (name, v) in &self.probes {
             row.set(&format!("ux_{name}"), v[0]);
             row.set(&format!("uy_{name}"), v[1]);
-            row.set(&format!("p_{name}"), v[2]);
+            if self.dim == 3 {
+                row.set(&format!("uz_{name}"), v[2]);
+            }
+            row.set(&format!("p_{name}"), v[3]);
         }
     }
 }

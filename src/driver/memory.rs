@@ -5,23 +5,43 @@ use crate::assembly::Discretization;
 use crate::scene::Scene;
 
 /// Rough memory estimate: the COO pattern, the matrix, and a direct
-/// factorization with fill ~ 30x the matrix in 2D (measured order of magnitude).
+/// factorization with fill ~ 30x the matrix in 2D (measured order of
+/// magnitude). In 3D the factor of a nested-dissection ordering grows as
+/// N^(4/3) (George 1973), faster than the matrix: the 2D estimate matches
+/// the peak RSS of a Q2/Q1 cube up to 2744 elements (72k unknowns: 2819
+/// against 2809 MiB measured, BENCHMARKS.md "3D memory") and is then
+/// scaled by (elements / 2744)^(1/3) (5832 elements: 7747 MiB against
+/// 7263 measured).
 pub fn estimate_memory_mib(disc: &Discretization) -> f64 {
-    memory_mib(disc.mesh.n_elements(), disc.n_loc)
+    memory_mib(disc.mesh.n_elements(), disc.n_loc, disc.mesh.dim)
 }
 
 /// The same estimate from the scene alone, without building the mesh or
 /// the unknowns: `run` checks it before allocating anything.
 pub fn estimate_scene_memory_mib(scene: &Scene) -> f64 {
-    let n_u = (scene.mesh.elements.displacement_order() + 1).pow(2);
-    let n_loc = 2 * n_u + if scene.material.has_pressure() { 4 } else { 0 };
-    memory_mib(crate::mesh::cell_count(&scene.mesh), n_loc)
+    let dim = scene.mesh.dim();
+    let n_u = crate::fe::node_count(dim, scene.mesh.elements.displacement_order());
+    let n_loc = dim * n_u
+        + if scene.material.has_pressure() {
+            crate::fe::node_count(dim, 1)
+        } else {
+            0
+        };
+    memory_mib(crate::mesh::cell_count(&scene.mesh), n_loc, dim)
 }
 
-fn memory_mib(n_elements: usize, n_loc: usize) -> f64 {
+/// The 3D mesh up to which the 2D fill model holds (see `estimate_memory_mib`).
+const FILL_3D_ELEMENTS: f64 = 2744.0;
+
+fn memory_mib(n_elements: usize, n_loc: usize, dim: usize) -> f64 {
     let nnz = n_elements as f64 * (n_loc * n_loc) as f64;
     let bytes = nnz * (8.0 + 4.0 + 4.0) + nnz * 12.0 + 30.0 * nnz * 0.3 * 12.0;
-    bytes / (1024.0 * 1024.0)
+    let fill_growth = if dim == 3 {
+        (n_elements as f64 / FILL_3D_ELEMENTS).cbrt().max(1.0)
+    } else {
+        1.0
+    };
+    fill_growth * bytes / (1024.0 * 1024.0)
 }
 
 /// Where the memory limit of a run comes from.

@@ -6,7 +6,7 @@ use mpi::traits::*;
 use super::memory::{estimate_memory_mib, MemoryLimit};
 use super::{unknowns, Error};
 use crate::assembly::Discretization;
-use crate::scene::{Scene, Side};
+use crate::scene::Scene;
 use crate::solver;
 
 /// `porocontact plan`: what a run would do, without solving.
@@ -48,7 +48,7 @@ pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
     }
     println!("  total         {:>10}", u.total);
     println!("boundary:");
-    for s in Side::ALL {
+    for &s in solved.boundary.sides() {
         let b = solved.boundary.side(s);
         println!(
             "  {:<7} solid {}{}",

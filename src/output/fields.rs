@@ -1,11 +1,13 @@
 //! Field output: one VTK piece per rank per output step, a `.pvtu` index (on
 //! more than one rank) and the `fields.pvd` time collection.
 //!
-//! Point data: `displacement` (3 components, z = 0), `pressure` (bilinear
-//! interpolation at Q2's edge and centre nodes), total stresses `stress_xx`,
-//! `stress_yy` (the paper's sigma_22), `stress_xy` averaged over the elements
-//! around each node (through a node-wise PETSc vector, so nodes on the
-//! boundary between ranks get the same value as on one rank); cell data `rank`.
+//! Point data: `displacement` (3 components, z = 0 in 2D), `pressure`
+//! (multilinear interpolation at Q2's edge, face and centre nodes), total
+//! stresses `stress_xx`, `stress_yy` (the paper's sigma_22), `stress_xy`
+//! (and in 3D `stress_zz`, `stress_yz`, `stress_xz`) averaged over the
+//! elements around each node (through a node-wise PETSc vector, so nodes
+//! on the boundary between ranks get the same value as on one rank); cell
+//! data `rank`. Cells: quadrilaterals in 2D, hexahedra in 3D.
 
 use std::path::{Path, PathBuf};
 
@@ -15,8 +17,23 @@ use crate::physics::poroelastic;
 
 use super::vtk::{self, CellKind, DataArray, IntArray, Piece};
 
-/// Number of values per node in the stress-averaging vector: σxx, σyy, σxy, count.
-const SLOTS: usize = 4;
+/// The stress components written, as (name, index in `poroelastic::Tensor6`):
+/// the plane's three in 2D, all six in 3D.
+fn stress_fields(dim: usize) -> &'static [(&'static str, usize)] {
+    const ALL: [(&str, usize); 6] = [
+        ("stress_xx", 0),
+        ("stress_yy", 1),
+        ("stress_xy", 3),
+        ("stress_zz", 2),
+        ("stress_yz", 4),
+        ("stress_xz", 5),
+    ];
+    if dim == 3 {
+        &ALL
+    } else {
+        &ALL[..3]
+    }
+}
 
 pub struct FieldWriter {
     dir: PathBuf,
@@ -26,6 +43,10 @@ pub struct FieldWriter {
     nodes: Vec<usize>,
     connectivity: Vec<usize>,
     kind: CellKind,
+    /// Per node: the stress components of `stress_fields`, then the count
+    /// of elements that contributed.
+    slots: usize,
+    dim: usize,
     stress: Vector,
     stress_scatter: Scatter,
     entries: Vec<(f64, String)>,
@@ -33,14 +54,6 @@ pub struct FieldWriter {
     surface_weight: Vec<f64>,
     /// The step whose pieces are written but not yet indexed.
     pending: Option<(f64, String)>,
-}
-
-/// VTK's node order of a cell from our tensor order (b*(o+1)+a).
-fn vtk_order(order: usize) -> Vec<usize> {
-    match order {
-        1 => vec![0, 1, 3, 2],
-        _ => vec![0, 2, 8, 6, 1, 5, 7, 3, 4],
-    }
 }
 
 impl FieldWriter {
@@ -59,7 +72,7 @@ impl FieldWriter {
         let mut nodes = all.clone();
         nodes.sort_unstable();
         nodes.dedup();
-        let order = vtk_order(disc.mesh.order);
+        let order = vtk::tensor_to_vtk(disc.mesh.dim, disc.mesh.order);
         let mut connectivity = Vec::with_capacity(all.len());
         for e in 0..(e1 - e0) {
             let cell = &all[e * disc.re.n_u..(e + 1) * disc.re.n_u];
@@ -67,11 +80,14 @@ impl FieldWriter {
                 connectivity.push(nodes.binary_search(&cell[k]).unwrap());
             }
         }
-        let kind = if disc.mesh.order == 1 { CellKind::Quad4 } else { CellKind::Quad9 };
-        let stress = Vector::new_mpi(petsc::comm_world(), SLOTS * disc.dofs.n_owned_nodes())?;
+        let kind = vtk::cell_kind(disc.mesh.dim, disc.mesh.order);
+        let slots = stress_fields(disc.mesh.dim).len() + 1;
+        let stress = Vector::new_mpi(petsc::comm_world(), slots * disc.dofs.n_owned_nodes())?;
         let idx: Vec<i32> = nodes
             .iter()
-            .flat_map(|&n| (0..SLOTS).map(move |s| (SLOTS as i32) * disc.dofs.node_global[n] + s as i32))
+            .flat_map(|&n| {
+                (0..slots).map(move |s| (slots as i32) * disc.dofs.node_global[n] + s as i32)
+            })
             .collect();
         let stress_scatter = Scatter::new(&stress, &idx)?;
         Ok(FieldWriter {
@@ -81,6 +97,8 @@ impl FieldWriter {
             nodes,
             connectivity,
             kind,
+            slots,
+            dim: disc.mesh.dim,
             stress,
             stress_scatter,
             entries: Vec::new(),
@@ -108,48 +126,57 @@ impl FieldWriter {
         let mut disp = vec![0.0; 3 * n];
         let mut pressure = vec![0.0; n];
         for &node in &self.nodes {
-            let [x, y] = disc.mesh.node_coords(node);
-            points.push([x, y, 0.0]);
+            points.push(disc.mesh.node_coords(node));
         }
         // Local displacements and pressures element by element; stresses
         // summed into the node-wise vector.
         let (e0, e1) = disc.dofs.elements;
         let nloc = disc.n_loc;
-        let nu = disc.re.n_u;
+        let (nu, dim, slots) = (disc.re.n_u, disc.re.dim, self.slots);
+        let components = stress_fields(dim);
         let mut local = vec![0.0; nloc];
         let mut en = Vec::new();
-        let mut s_idx = Vec::with_capacity((e1 - e0) * nu * SLOTS);
-        let mut s_val = Vec::with_capacity((e1 - e0) * nu * SLOTS);
+        let mut s_idx = Vec::with_capacity((e1 - e0) * nu * slots);
+        let mut s_val = Vec::with_capacity((e1 - e0) * nu * slots);
         for k in 0..(e1 - e0) {
             let e = e0 + k;
             disc.physical_values(k, &values, &mut local);
             disc.mesh.element_nodes(e, &mut en);
             let (_, h) = disc.mesh.element_box(e);
-            let p = if disc.with_pressure { &local[2 * nu..] } else { &[][..] };
+            let p = if disc.with_pressure {
+                &local[dim * nu..]
+            } else {
+                &[][..]
+            };
             for (a, &node) in en.iter().enumerate() {
                 let i = self.nodes.binary_search(&node).unwrap();
-                disp[3 * i] = local[2 * a];
-                disp[3 * i + 1] = local[2 * a + 1];
+                disp[3 * i..3 * i + dim].copy_from_slice(&local[dim * a..dim * (a + 1)]);
                 let xi = disc.re.u_node_ref(a);
-                pressure[i] = poroelastic::pressure_at(&xi[..2], p);
-                let s = poroelastic::total_stress(&disc.re, &h, &disc.constants, &xi[..2], &local[..2 * nu], p);
-                let g = SLOTS as i32 * disc.dofs.node_global[node];
-                s_idx.extend_from_slice(&[g, g + 1, g + 2, g + 3]);
-                s_val.extend_from_slice(&[s[0], s[1], s[3], 1.0]);
+                pressure[i] = poroelastic::pressure_at(&xi[..dim], p);
+                let s = poroelastic::total_stress(
+                    &disc.re,
+                    &h[..dim],
+                    &disc.constants,
+                    &xi[..dim],
+                    &local[..dim * nu],
+                    p,
+                );
+                let g = slots as i32 * disc.dofs.node_global[node];
+                s_idx.extend((0..slots as i32).map(|c| g + c));
+                s_val.extend(components.iter().map(|&(_, c)| s[c]));
+                s_val.push(1.0);
             }
         }
         self.stress.set_all(0.0)?;
         self.stress.set_values(&s_idx, &s_val, true)?;
         self.stress.assemble()?;
         let averaged = self.stress_scatter.gather(&self.stress)?;
-        let mut sxx = vec![0.0; n];
-        let mut syy = vec![0.0; n];
-        let mut sxy = vec![0.0; n];
+        let mut stresses = vec![vec![0.0; n]; components.len()];
         for i in 0..n {
-            let c = averaged[SLOTS * i + 3].max(1.0);
-            sxx[i] = averaged[SLOTS * i] / c;
-            syy[i] = averaged[SLOTS * i + 1] / c;
-            sxy[i] = averaged[SLOTS * i + 2] / c;
+            let c = averaged[slots * i + slots - 1].max(1.0);
+            for (k, s) in stresses.iter_mut().enumerate() {
+                s[i] = averaged[slots * i + k] / c;
+            }
         }
         drop(averaged);
         // contact pressure λ/w at the surface nodes that carry multipliers
@@ -158,8 +185,11 @@ impl FieldWriter {
             for (i, &node) in self.nodes.iter().enumerate() {
                 let g = disc.dofs.contact_dof[node];
                 if g >= 0 {
-                    let lambda = values[disc.gathered.binary_search(&g).expect("contact dof gathered")];
-                    contact_pressure[i] = lambda / self.surface_weight[disc.mesh.node_ij(node).0];
+                    let lambda = values[disc
+                        .gathered
+                        .binary_search(&g)
+                        .expect("contact dof gathered")];
+                    contact_pressure[i] = lambda / self.surface_weight[disc.mesh.node_ijk(node)[0]];
                 }
             }
         }
@@ -168,14 +198,35 @@ impl FieldWriter {
             points: &points,
             kind: self.kind,
             connectivity: &self.connectivity,
-            point_data: vec![
-                DataArray { name: "displacement", components: 3, values: &disp },
-                DataArray { name: "pressure", components: 1, values: &pressure },
-                DataArray { name: "stress_xx", components: 1, values: &sxx },
-                DataArray { name: "stress_yy", components: 1, values: &syy },
-                DataArray { name: "stress_xy", components: 1, values: &sxy },
-                DataArray { name: "contact_pressure", components: 1, values: &contact_pressure },
-            ],
+            point_data: [
+                DataArray {
+                    name: "displacement",
+                    components: 3,
+                    values: &disp,
+                },
+                DataArray {
+                    name: "pressure",
+                    components: 1,
+                    values: &pressure,
+                },
+            ]
+            .into_iter()
+            .chain(
+                components
+                    .iter()
+                    .zip(&stresses)
+                    .map(|(&(name, _), v)| DataArray {
+                        name,
+                        components: 1,
+                        values: v,
+                    }),
+            )
+            .chain([DataArray {
+                name: "contact_pressure",
+                components: 1,
+                values: &contact_pressure,
+            }])
+            .collect(),
             cell_data: vec![],
             cell_int_data: vec![IntArray { name: "rank", values: &ranks }],
         };
@@ -184,6 +235,16 @@ impl FieldWriter {
         vtk::write_vtu(&self.dir.join(&name), &piece)?;
         self.pending = Some((time, stem));
         Ok(())
+    }
+
+    /// The point arrays of a piece, (name, components), in its order.
+    fn point_arrays(&self) -> Vec<(&'static str, usize)> {
+        let stresses = stress_fields(self.dim);
+        [("displacement", 3), ("pressure", 1)]
+            .into_iter()
+            .chain(stresses.iter().map(|&(name, _)| (name, 1)))
+            .chain([("contact_pressure", 1)])
+            .collect()
     }
 
     /// After every rank has written its piece (the driver puts a barrier in
@@ -201,7 +262,7 @@ impl FieldWriter {
                 vtk::write_pvtu(
                     &self.dir.join(&pname),
                     &pieces,
-                    &[("displacement", 3), ("pressure", 1), ("stress_xx", 1), ("stress_yy", 1), ("stress_xy", 1), ("contact_pressure", 1)],
+                    &self.point_arrays(),
                     &[],
                     &["rank"],
                 )?;

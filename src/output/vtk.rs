@@ -1,7 +1,8 @@
 //! VTK XML output (`.vtu`, `.pvtu`, `.pvd`) that ParaView, VTK and meshio read.
 //!
 //! Why this format: the XML UnstructuredGrid format is the one format that ParaView, the VTK
-//! readers and meshio all read for the cells we need (bilinear and biquadratic quadrilaterals),
+//! readers and meshio all read for the cells we need (bilinear and biquadratic quadrilaterals,
+//! trilinear and triquadratic hexahedra),
 //! it has a parallel flavour (`.pvtu`: one piece file per MPI rank plus a small index) and a time
 //! collection (`.pvd`), and it needs no library: a file is a short XML skeleton around arrays.
 //!
@@ -27,8 +28,11 @@ use std::path::Path;
 
 use super::atomic::write_atomically;
 
-/// Cell shapes we write. Quad4 = VTK_QUAD (9), Quad9 = VTK_BIQUADRATIC_QUAD (28) with VTK's node
-/// order (4 corners counter-clockwise, 4 edge midpoints (0-1, 1-2, 2-3, 3-0), centre):
+/// Cell shapes we write, each with VTK's node order, which is what the connectivity must follow
+/// (see [`tensor_to_vtk`] for the map from an element's tensor-product node order).
+///
+/// Quad4 = VTK_QUAD (9), Quad9 = VTK_BIQUADRATIC_QUAD (28): 4 corners counter-clockwise, 4 edge
+/// midpoints (0-1, 1-2, 2-3, 3-0), centre:
 ///
 /// ```text
 /// 3---6---2
@@ -43,6 +47,45 @@ pub enum CellKind {
     Quad4,
     /// Biquadratic quadrilateral, 9 nodes.
     Quad9,
+    /// Trilinear hexahedron, 8 nodes: VTK_HEXAHEDRON (12). The bottom face z = 0 counter-clockwise
+    /// seen from +z, then the top face z = 1 in the same order, node 4 above node 0. Parametric
+    /// coordinates (vtkHexahedron::GetParametricCoords): 0 (0,0,0), 1 (1,0,0), 2 (1,1,0),
+    /// 3 (0,1,0), 4 (0,0,1), 5 (1,0,1), 6 (1,1,1), 7 (0,1,1).
+    ///
+    /// ```text
+    ///     7-------6
+    ///    /|      /|       z
+    ///   4-------5 |       |  y
+    ///   | 3-----|-2       | /
+    ///   |/      |/        |/
+    ///   0-------1         +---- x
+    /// ```
+    Hex8,
+    /// Triquadratic hexahedron, 27 nodes: VTK_TRIQUADRATIC_HEXAHEDRON (29).
+    ///
+    /// - 0-7, corners: as [`CellKind::Hex8`];
+    /// - 8-19, edge midpoints of the edges (0,1) (1,2) (3,2) (0,3) (bottom), (4,5) (5,6) (7,6)
+    ///   (4,7) (top), (0,4) (1,5) (2,6) (3,7) (vertical);
+    /// - 20-25, face centres of the faces x = 0, x = 1, y = 0, y = 1, z = 0, z = 1;
+    /// - 26, the body centre.
+    ///
+    /// In layers (each seen from +z, x to the right, y up):
+    ///
+    /// ```text
+    ///   z = 0 (bottom)     z = 1/2 (middle)     z = 1 (top)
+    ///   3--10--2           19--23--18           7--14--6
+    ///   |      |           |        |           |      |
+    ///   11 24  9           20  26  21           15 25  13
+    ///   |      |           |        |           |      |
+    ///   0---8--1           16--22--17           4--12--5
+    /// ```
+    ///
+    /// Why the face centres are stated by coordinate: the prose of vtkTriQuadraticHexahedron.h
+    /// lists the faces of nodes 20-25 as (0,1,5,4), (1,2,6,5), (2,3,7,6), (3,0,4,7), (0,1,2,3),
+    /// (4,5,6,7), i.e. y = 0 first, but VTK's code (its parametric coordinates, shape functions
+    /// and face table) and the header's own drawing put node 20 on x = 0 and node 22 on y = 0,
+    /// as above. What VTK computes with is the code, so that is the order we write.
+    Hex27,
 }
 
 impl CellKind {
@@ -51,6 +94,8 @@ impl CellKind {
         match self {
             CellKind::Quad4 => 4,
             CellKind::Quad9 => 9,
+            CellKind::Hex8 => 8,
+            CellKind::Hex27 => 27,
         }
     }
 
@@ -59,8 +104,99 @@ impl CellKind {
         match self {
             CellKind::Quad4 => 9,
             CellKind::Quad9 => 28,
+            CellKind::Hex8 => 12,
+            CellKind::Hex27 => 29,
         }
     }
+}
+
+/// The cell we write for a tensor-product Lagrange element of order 1 or 2 in 2 or 3 dimensions.
+///
+/// Panics for any other (dim, order): no other element exists in the solver, and a silent
+/// fallback would write a file whose cells ParaView draws wrongly.
+pub fn cell_kind(dim: usize, order: usize) -> CellKind {
+    match (dim, order) {
+        (2, 1) => CellKind::Quad4,
+        (2, 2) => CellKind::Quad9,
+        (3, 1) => CellKind::Hex8,
+        (3, 2) => CellKind::Hex27,
+        _ => panic!("no VTK cell for a {dim}-D element of order {order} (only 2-D/3-D, order 1/2)"),
+    }
+}
+
+/// Corners of VTK's quadrilateral (the first 4) and hexahedron (all 8) on the unit lattice.
+const CORNERS: [[usize; 3]; 8] = [
+    [0, 0, 0],
+    [1, 0, 0],
+    [1, 1, 0],
+    [0, 1, 0],
+    [0, 0, 1],
+    [1, 0, 1],
+    [1, 1, 1],
+    [0, 1, 1],
+];
+
+/// VTK_BIQUADRATIC_QUAD's nodes after the corners, each as the corners it is the centre of.
+const QUAD9_HIGHER: [&[usize]; 5] = [&[0, 1], &[1, 2], &[3, 2], &[0, 3], &[0, 1, 2, 3]];
+
+/// VTK_TRIQUADRATIC_HEXAHEDRON's nodes after the corners, each as the corners it is the centre
+/// of: VTK's edge table, then its face table (x = 0, x = 1, y = 0, y = 1, z = 0, z = 1), then
+/// the body. Written as topology rather than coordinates so that the coordinate table in the
+/// tests is an independent check of it.
+const HEX27_HIGHER: [&[usize]; 19] = [
+    &[0, 1],
+    &[1, 2],
+    &[3, 2],
+    &[0, 3],
+    &[4, 5],
+    &[5, 6],
+    &[7, 6],
+    &[4, 7],
+    &[0, 4],
+    &[1, 5],
+    &[2, 6],
+    &[3, 7],
+    &[0, 3, 7, 4],
+    &[1, 2, 6, 5],
+    &[0, 1, 5, 4],
+    &[3, 2, 6, 7],
+    &[0, 1, 2, 3],
+    &[4, 5, 6, 7],
+    &[0, 1, 2, 3, 4, 5, 6, 7],
+];
+
+/// For each VTK node of the cell of [`cell_kind`]`(dim, order)`, in VTK's order, the index of
+/// that node in our tensor order, where the node with tensor indices (a, b, c) (along x, y, z,
+/// each in 0..=order; c = 0 in 2-D) has index (c*m + b)*m + a with m = order + 1. So cell
+/// connectivity is `tensor_to_vtk(dim, order).iter().map(|&k| element_nodes[k])`.
+///
+/// Panics like [`cell_kind`] for an unsupported (dim, order).
+pub fn tensor_to_vtk(dim: usize, order: usize) -> Vec<usize> {
+    let higher: &[&[usize]] = match cell_kind(dim, order) {
+        CellKind::Quad4 | CellKind::Hex8 => &[],
+        CellKind::Quad9 => &QUAD9_HIGHER,
+        CellKind::Hex27 => &HEX27_HIGHER,
+    };
+    let m = order + 1;
+    let index = |p: [usize; 3]| (p[2] * m + p[1]) * m + p[0];
+    let corners = &CORNERS[..1 << dim];
+    let mut out: Vec<usize> = corners
+        .iter()
+        .map(|c| index(c.map(|x| x * order)))
+        .collect();
+    for set in higher {
+        // The centre of corners at 0 or `order` (= 2 here) lies on the lattice: the sum of
+        // each coordinate is a multiple of the number of corners.
+        let mut sum = [0; 3];
+        for &k in *set {
+            for (s, &x) in sum.iter_mut().zip(&CORNERS[k]) {
+                *s += x * order;
+            }
+        }
+        debug_assert!(sum.iter().all(|s| s % set.len() == 0));
+        out.push(index(sum.map(|s| s / set.len())));
+    }
+    out
 }
 
 /// How numeric arrays are written inside the XML.
@@ -619,6 +755,7 @@ mod tests {
     use super::*;
     use std::fs;
     use std::path::PathBuf;
+    use std::process::Command;
 
     fn base64(bytes: &[u8]) -> String {
         let mut s = String::new();
@@ -1105,6 +1242,272 @@ mod tests {
         assert!(fs::read_to_string(dir.join("default.vtu"))
             .unwrap()
             .contains("format=\"binary\""));
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    // ---- 3-D cells and the map from our tensor order -----------------------------------------
+
+    /// Each VTK cell's nodes at VTK's parametric coordinates, in VTK's node order, copied from
+    /// the `GetParametricCoords` tables of vtkQuad, vtkBiQuadraticQuad, vtkHexahedron and
+    /// vtkTriQuadraticHexahedron (VTK's Common/DataModel sources). This is the independent
+    /// statement of the node orders: `tensor_to_vtk` is written from VTK's edge and face
+    /// tables instead, and meshio (which keeps VTK's order for these cells) reads files back.
+    const QUAD4_PCOORDS: [[f64; 3]; 4] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
+    const QUAD9_PCOORDS: [[f64; 3]; 9] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.5, 0.0, 0.0],
+        [1.0, 0.5, 0.0],
+        [0.5, 1.0, 0.0],
+        [0.0, 0.5, 0.0],
+        [0.5, 0.5, 0.0],
+    ];
+    const HEX8_PCOORDS: [[f64; 3]; 8] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 1.0, 1.0],
+        [0.0, 1.0, 1.0],
+    ];
+    const HEX27_PCOORDS: [[f64; 3]; 27] = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [1.0, 1.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [0.5, 0.0, 0.0],
+        [1.0, 0.5, 0.0],
+        [0.5, 1.0, 0.0],
+        [0.0, 0.5, 0.0],
+        [0.5, 0.0, 1.0],
+        [1.0, 0.5, 1.0],
+        [0.5, 1.0, 1.0],
+        [0.0, 0.5, 1.0],
+        [0.0, 0.0, 0.5],
+        [1.0, 0.0, 0.5],
+        [1.0, 1.0, 0.5],
+        [0.0, 1.0, 0.5],
+        [0.0, 0.5, 0.5],
+        [1.0, 0.5, 0.5],
+        [0.5, 0.0, 0.5],
+        [0.5, 1.0, 0.5],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.5, 1.0],
+        [0.5, 0.5, 0.5],
+    ];
+
+    fn reference_coords(kind: CellKind) -> &'static [[f64; 3]] {
+        match kind {
+            CellKind::Quad4 => &QUAD4_PCOORDS,
+            CellKind::Quad9 => &QUAD9_PCOORDS,
+            CellKind::Hex8 => &HEX8_PCOORDS,
+            CellKind::Hex27 => &HEX27_PCOORDS,
+        }
+    }
+
+    /// Every element the solver has, as (dim, order).
+    const ELEMENTS: [(usize, usize); 4] = [(2, 1), (2, 2), (3, 1), (3, 2)];
+
+    /// The nodes of the unit cell in our tensor order: node (a, b, c) at (a, b, c) / order.
+    fn tensor_nodes(dim: usize, order: usize) -> Vec<[f64; 3]> {
+        let m = order + 1;
+        let n = m.pow(dim as u32);
+        let h = |i: usize| i as f64 / order as f64;
+        (0..n)
+            .map(|i| [h(i % m), h(i / m % m), h(i / (m * m))])
+            .collect()
+    }
+
+    #[test]
+    fn tensor_to_vtk_is_a_permutation_and_keeps_the_2d_orders() {
+        for (dim, order) in ELEMENTS {
+            let kind = cell_kind(dim, order);
+            let map = tensor_to_vtk(dim, order);
+            assert_eq!(map.len(), (order + 1).pow(dim as u32), "{kind:?}");
+            assert_eq!(map.len(), kind.nodes_per_cell(), "{kind:?}");
+            let mut sorted = map.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..map.len()).collect::<Vec<_>>(), "{kind:?}");
+        }
+        // The orders src/output/fields.rs has always written for 2-D meshes.
+        assert_eq!(tensor_to_vtk(2, 1), [0, 1, 3, 2]);
+        assert_eq!(tensor_to_vtk(2, 2), [0, 2, 8, 6, 1, 5, 7, 3, 4]);
+        let kinds: Vec<(CellKind, u8)> = ELEMENTS
+            .iter()
+            .map(|&(dim, order)| cell_kind(dim, order))
+            .map(|k| (k, k.vtk_type()))
+            .collect();
+        assert_eq!(
+            kinds,
+            [
+                (CellKind::Quad4, 9),
+                (CellKind::Quad9, 28),
+                (CellKind::Hex8, 12),
+                (CellKind::Hex27, 29)
+            ]
+        );
+    }
+
+    #[test]
+    #[should_panic(expected = "no VTK cell for a 3-D element of order 3")]
+    fn cell_kind_rejects_other_elements() {
+        cell_kind(3, 3);
+    }
+
+    #[test]
+    fn tensor_to_vtk_puts_nodes_at_vtk_reference_coordinates() {
+        for (dim, order) in ELEMENTS {
+            let kind = cell_kind(dim, order);
+            let nodes = tensor_nodes(dim, order);
+            let in_vtk_order: Vec<[f64; 3]> = tensor_to_vtk(dim, order)
+                .iter()
+                .map(|&k| nodes[k])
+                .collect();
+            assert_eq!(in_vtk_order, reference_coords(kind), "{kind:?}");
+        }
+    }
+
+    #[test]
+    fn hex8_and_hex27_round_trip_and_file() {
+        let dir = scratch_dir("hex");
+        for order in [1, 2] {
+            // One cell on the box [1,3] x [-1,0] x [0,1/2], its points in our tensor order (as
+            // the solver numbers nodes) and the connectivity taking them in VTK's order.
+            let points: Vec<[f64; 3]> = tensor_nodes(3, order)
+                .iter()
+                .map(|r| [1.0 + 2.0 * r[0], r[1] - 1.0, 0.5 * r[2]])
+                .collect();
+            let connectivity = tensor_to_vtk(3, order);
+            let phi: Vec<f64> = points.iter().map(|x| x[0] * x[1] - x[2] / 3.0).collect();
+            let velocity: Vec<f64> = points
+                .iter()
+                .flat_map(|x| [x[2], -x[0], 0.1 * x[1]])
+                .collect();
+            let p = Piece {
+                points: &points,
+                kind: cell_kind(3, order),
+                connectivity: &connectivity,
+                point_data: vec![
+                    DataArray {
+                        name: "phi",
+                        components: 1,
+                        values: &phi,
+                    },
+                    DataArray {
+                        name: "velocity",
+                        components: 3,
+                        values: &velocity,
+                    },
+                ],
+                cell_data: vec![DataArray {
+                    name: "volume",
+                    components: 1,
+                    values: &[1.0],
+                }],
+                cell_int_data: vec![IntArray {
+                    name: "rank",
+                    values: &[1],
+                }],
+            };
+            for encoding in [Encoding::Binary, Encoding::Ascii] {
+                let path = dir.join(format!("{:?}_{encoding:?}.vtu", p.kind));
+                write_vtu_with(&path, &p, encoding).unwrap();
+                let text = fs::read_to_string(&path).unwrap();
+                assert_eq!(text, vtu_contents(&p, encoding).unwrap());
+                check_round_trip(&text, &p, encoding);
+            }
+        }
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Whether `python3` can import meshio; prints why not, for a test that then skips.
+    fn meshio_available() -> bool {
+        let ok = Command::new("python3")
+            .args(["-c", "import meshio"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if !ok {
+            println!(
+                "note: skipping the meshio read-back, python3 cannot import meshio \
+                 (scripts/install-deps installs it)"
+            );
+        }
+        ok
+    }
+
+    /// Prints what meshio read from the file `sys.argv[1]`: the point count, then per cell
+    /// block its type and cell count followed by each cell's points, one `x y z` line per node
+    /// in the cell's order (`repr` of a float parses back to the same f64).
+    const MESHIO_DUMP: &str = r#"
+import sys, meshio
+m = meshio.read(sys.argv[1])
+print(len(m.points))
+for block in m.cells:
+    print(block.type, len(block.data))
+    for cell in block.data:
+        for k in cell:
+            print(" ".join(repr(float(x)) for x in m.points[k]))
+"#;
+
+    #[test]
+    fn meshio_reads_hex_cells_in_vtk_order() {
+        if !meshio_available() {
+            return;
+        }
+        let dir = scratch_dir("meshio_hex");
+        for (order, meshio_type) in [(2, "hexahedron27"), (1, "hexahedron")] {
+            // The unit cell with its points in our tensor order: taken through the cell's
+            // connectivity, meshio must find them at VTK's reference coordinates.
+            let points = tensor_nodes(3, order);
+            let connectivity = tensor_to_vtk(3, order);
+            let p = Piece {
+                points: &points,
+                kind: cell_kind(3, order),
+                connectivity: &connectivity,
+                point_data: vec![],
+                cell_data: vec![],
+                cell_int_data: vec![],
+            };
+            for encoding in [Encoding::Binary, Encoding::Ascii] {
+                let path = dir.join(format!("{meshio_type}_{encoding:?}.vtu"));
+                write_vtu_with(&path, &p, encoding).unwrap();
+                let o = Command::new("python3")
+                    .args(["-c", MESHIO_DUMP])
+                    .arg(&path)
+                    .output()
+                    .expect("python3 ran a moment ago");
+                assert!(
+                    o.status.success(),
+                    "meshio could not read {}: {}",
+                    path.display(),
+                    String::from_utf8_lossy(&o.stderr)
+                );
+                let out = String::from_utf8(o.stdout).unwrap();
+                let mut lines = out.lines();
+                assert_eq!(lines.next(), Some(points.len().to_string().as_str()));
+                assert_eq!(lines.next(), Some(format!("{meshio_type} 1").as_str()));
+                let got: Vec<[f64; 3]> = lines
+                    .map(|l| {
+                        let x: Vec<f64> = l.split(' ').map(|t| t.parse().unwrap()).collect();
+                        x.try_into().unwrap()
+                    })
+                    .collect();
+                assert_eq!(got, reference_coords(p.kind), "{meshio_type} {encoding:?}");
+            }
+        }
         fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -74,10 +74,12 @@ pub struct Material {
 pub struct Mesh {
     pub x: Spanned<Pair>,
     pub y: Spanned<Pair>,
+    pub z: Option<Spanned<Pair>>,
     pub elements: Option<Spanned<String>>,
     pub h_min: N,
     pub fine_x: Option<Spanned<Pair>>,
     pub fine_y: Option<Spanned<Pair>>,
+    pub fine_z: Option<Spanned<Pair>>,
     pub growth: Option<N>,
     pub surface_h: Option<N>,
     pub refine_x: Option<Spanned<Vec<Pair>>>,
@@ -93,6 +95,9 @@ pub struct Boundary {
     pub right: Side,
     pub bottom: Side,
     pub top: Side,
+    /// z = z_min and z = z_max: a 3D scene's, required there
+    pub back: Option<Side>,
+    pub front: Option<Side>,
 }
 
 #[derive(Deserialize)]
@@ -102,6 +107,7 @@ pub struct Side {
     pub fluid: Option<Spanned<String>>,
     pub traction_x: Option<Spanned<Vec<Pair>>>,
     pub traction_y: Option<Spanned<Vec<Pair>>>,
+    pub traction_z: Option<Spanned<Vec<Pair>>>,
     pub plate_force: Option<Spanned<Vec<Pair>>>,
 }
 
@@ -134,6 +140,7 @@ pub struct Probe {
     pub name: Spanned<String>,
     pub x: N,
     pub y: N,
+    pub z: Option<N>,
 }
 
 #[derive(Deserialize)]

@@ -116,7 +116,13 @@ pub enum SolidBc {
     /// zero traction
     Free,
     /// prescribed traction (Pa), programs of time
-    Traction { x: Program, y: Program },
+    Traction {
+        x: Program,
+        y: Program,
+        /// in 3D
+        #[serde(skip_serializing_if = "Option::is_none")]
+        z: Option<Program>,
+    },
     /// A rigid plate: the normal displacement of the whole side is one shared
     /// unknown, loaded by a total normal force (N/m, along +y for top/bottom,
     /// +x for left/right); tangential displacement free.
@@ -145,23 +151,37 @@ pub struct Boundaries {
     pub right: SideBc,
     pub bottom: SideBc,
     pub top: SideBc,
+    /// z = z_min and z = z_max, in a 3D scene only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub back: Option<SideBc>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front: Option<SideBc>,
 }
 
 impl Boundaries {
+    /// Side s's conditions (back and front exist in 3D only).
     pub fn side(&self, s: Side) -> &SideBc {
         match s {
             Side::Left => &self.left,
             Side::Right => &self.right,
             Side::Bottom => &self.bottom,
             Side::Top => &self.top,
+            Side::Back => self.back.as_ref().expect("the back side of a 2D scene"),
+            Side::Front => self.front.as_ref().expect("the front side of a 2D scene"),
         }
+    }
+    /// The sides the scene has: four in 2D, six in 3D.
+    pub fn sides(&self) -> &'static [Side] {
+        Side::of(if self.back.is_some() { 3 } else { 2 })
     }
     /// The side carrying a rigid plate, if any (at most one is allowed).
     pub fn plate(&self) -> Option<(Side, &Program)> {
-        Side::ALL.iter().find_map(|&s| match &self.side(s).solid {
-            SolidBc::Plate { force } => Some((s, force)),
-            _ => None,
-        })
+        self.sides()
+            .iter()
+            .find_map(|&s| match &self.side(s).solid {
+                SolidBc::Plate { force } => Some((s, force)),
+                _ => None,
+            })
     }
 }
 
@@ -191,6 +211,16 @@ pub struct Probe {
     pub name: String,
     pub x: f64,
     pub y: f64,
+    /// in 3D (required there)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub z: Option<f64>,
+}
+
+impl Probe {
+    /// The probe's point (z = 0 in 2D, as every 2D node's).
+    pub fn point(&self) -> [f64; 3] {
+        [self.x, self.y, self.z.unwrap_or(0.0)]
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]

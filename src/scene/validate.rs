@@ -17,7 +17,12 @@ impl raw::Scene {
         let c = Checker { text };
         let material = self.material.validate(&c)?;
         let mesh = self.mesh.validate(&c)?;
-        let boundary = self.boundary.validate(&c, material.has_pressure())?;
+        if mesh.dim() == 3 {
+            three_d_limits(&c, &self)?;
+        }
+        let boundary = self
+            .boundary
+            .validate(&c, material.has_pressure(), mesh.dim())?;
         let steady = steady(&c, &self)?;
         if let (Some(on), None) = (self.mesh.refine_edges.as_ref().filter(|v| *v.get_ref()), &steady) {
             return c.err("mesh.refine_edges", on.span(), "is for a steady scene ([steady]): it places the bands after a first steady solve; a transient contact moves (give refine_x bands over the edges' range instead)".into());
@@ -33,6 +38,20 @@ impl raw::Scene {
         };
         let solver_options = solver_options(&c, self.solver.as_ref())?;
         let verification = verification(&c, self.verification.as_ref(), &material)?;
+        if let (Some(_), Some(back), Some(front)) = (verification, &boundary.back, &boundary.front)
+        {
+            // the references are plane-strain solutions: a 3D slab
+            // reproduces them between rollers on its z faces
+            for (key, side, raw) in [
+                ("boundary.back", back, &self.boundary.back),
+                ("boundary.front", front, &self.boundary.front),
+            ] {
+                if side.solid != SolidBc::Roller {
+                    let span = raw.as_ref().map_or(0..0, |r| r.solid.span());
+                    return c.err(&format!("{key}.solid"), span, "must be \"roller\" in a 3D scene with [verification]: the references are plane-strain solutions, which a slab reproduces between rollers on its z faces".into());
+                }
+            }
+        }
         let indenter = match &self.indenter {
             None => None,
             Some(ind) => Some(ind.validate(&c, &material, &mesh, &boundary, &self.boundary)?),
@@ -50,6 +69,23 @@ impl raw::Scene {
             solver_options,
         })
     }
+}
+
+/// What a 3D scene cannot have yet: the indenter (the sphere and its
+/// contact rows come next, issue 22), and with it steady sliding; and the
+/// refined bands along x, which follow a 2D contact's edges.
+fn three_d_limits(c: &Checker, scene: &raw::Scene) -> Result<(), SceneError> {
+    let not_yet = "is not available in a 3D scene yet (mesh.z given): 3D runs are the substrate alone (loads, plates, tractions, consolidation) until the sphere's contact lands";
+    if let Some(ind) = &scene.indenter {
+        return c.err("indenter", ind.radius.span(), not_yet.into());
+    }
+    if let Some(st) = &scene.steady {
+        return c.err("steady", st.velocity.span(), not_yet.into());
+    }
+    if let Some(b) = &scene.mesh.refine_x {
+        return c.err("mesh.refine_x", b.span(), not_yet.into());
+    }
+    Ok(())
 }
 
 /// The `[steady]` section: a velocity, with an indenter and without time
@@ -135,6 +171,11 @@ impl raw::Mesh {
     fn validate(&self, c: &Checker) -> Result<MeshSpec, SceneError> {
         let x = c.interval("mesh.x", &self.x, "m")?;
         let y = c.interval("mesh.y", &self.y, "m")?;
+        let z = self
+            .z
+            .as_ref()
+            .map(|v| c.interval("mesh.z", v, "m"))
+            .transpose()?;
         let elements = match &self.elements {
             None => ElementPair::Q2Q1,
             Some(v) => match c.choice("mesh.elements", v, &["Q2Q1", "Q1Q1"])? {
@@ -150,17 +191,42 @@ impl raw::Mesh {
             None => y,
             Some(v) => c.interval("mesh.fine_y", v, "m")?,
         };
-        for (key, f, d, v) in [("mesh.fine_x", fine_x, x, &self.fine_x), ("mesh.fine_y", fine_y, y, &self.fine_y)] {
+        let fine_z = match (&self.fine_z, z) {
+            (None, z) => z,
+            (Some(v), None) => return c.err("mesh.fine_z", v.span(), "is for a 3D scene: give mesh.z too (the domain across z), or drop mesh.fine_z for plane strain".into()),
+            (Some(v), Some(_)) => Some(c.interval("mesh.fine_z", v, "m")?),
+        };
+        let z_pair = (
+            fine_z.unwrap_or([0.0, 1.0]),
+            z.unwrap_or([0.0, 1.0]),
+            &self.fine_z,
+        );
+        for (key, f, d, v) in [
+            ("mesh.fine_x", fine_x, x, &self.fine_x),
+            ("mesh.fine_y", fine_y, y, &self.fine_y),
+            ("mesh.fine_z", z_pair.0, z_pair.1, z_pair.2),
+        ] {
             if f[0] < d[0] || f[1] > d[1] {
                 let span = v.as_ref().map(|s| s.span()).unwrap_or(0..0);
                 return c.err(key, span, format!("[{}, {}] is not inside the domain [{}, {}]", show(f[0]), show(f[1]), show(d[0]), show(d[1])));
             }
         }
-        let fine = (fine_x[1] - fine_x[0]).min(fine_y[1] - fine_y[0]);
-        let h_min = c.number("mesh.h_min", &self.h_min, |h| h > 0.0 && h <= fine, &format!("in (0, {fine}] m (at most the fine box's smaller side)"))?;
+        let fine_depth = fine_z.map_or(f64::INFINITY, |f| f[1] - f[0]);
+        let fine = (fine_x[1] - fine_x[0])
+            .min(fine_y[1] - fine_y[0])
+            .min(fine_depth);
+        let h_min = c.number(
+            "mesh.h_min",
+            &self.h_min,
+            |h| h > 0.0 && h <= fine,
+            &format!("in (0, {fine}] m (at most the fine box's smaller side)"),
+        )?;
         // Count the fine box's elements before building any axis: a tiny
         // h_min in a long box would otherwise allocate the axis first.
-        let fine_cells = ((fine_x[1] - fine_x[0]) / h_min).ceil() * ((fine_y[1] - fine_y[0]) / h_min).ceil();
+        let across = fine_z.map_or(1.0, |f| ((f[1] - f[0]) / h_min).ceil());
+        let fine_cells = ((fine_x[1] - fine_x[0]) / h_min).ceil()
+            * ((fine_y[1] - fine_y[0]) / h_min).ceil()
+            * across;
         if fine_cells.is_nan() || fine_cells > 20e6 {
             return c.err("mesh.h_min", self.h_min.span(), format!("value {h_min} gives {fine_cells:.3e} elements in the fine box alone: at most 20000000 are allowed"));
         }
@@ -190,7 +256,22 @@ impl raw::Mesh {
                 c.number("mesh.refine_margin", v, |m| m > least && m <= 50.0, &format!("in ({least}, 50] (h_min either side of an edge; a band is kept while its edge is {least} h_min inside it)"))?
             }
         };
-        let spec = MeshSpec { x, y, elements, fine_x, fine_y, h_min, growth, surface_h, refine_x, refine_h, refine_edges, refine_margin };
+        let spec = MeshSpec {
+            x,
+            y,
+            z,
+            elements,
+            fine_x,
+            fine_y,
+            fine_z,
+            h_min,
+            growth,
+            surface_h,
+            refine_x,
+            refine_h,
+            refine_edges,
+            refine_margin,
+        };
         let cells = crate::mesh::cell_count(&spec);
         if cells > 20_000_000 {
             return c.err("mesh.h_min", self.h_min.span(), format!("gives {cells} elements: at most 20000000 are allowed"));
@@ -254,26 +335,63 @@ impl raw::Mesh {
 }
 
 impl raw::Boundary {
-    /// The four sides; at most one plate, and no rigid-body motion left free.
-    fn validate(&self, c: &Checker, poro: bool) -> Result<Boundaries, SceneError> {
-        let boundary = Boundaries {
-            left: self.left.validate(c, "boundary.left", poro)?,
-            right: self.right.validate(c, "boundary.right", poro)?,
-            bottom: self.bottom.validate(c, "boundary.bottom", poro)?,
-            top: self.top.validate(c, "boundary.top", poro)?,
+    /// The four sides (six in 3D: back and front are z = z_min, z_max);
+    /// at most one plate, and no rigid-body motion left free.
+    fn validate(&self, c: &Checker, poro: bool, dim: usize) -> Result<Boundaries, SceneError> {
+        let z_side = |s: &Option<raw::Side>, key: &str| -> Result<Option<SideBc>, SceneError> {
+            match (s, dim) {
+                (Some(s), 3) => Ok(Some(s.validate(c, key, poro, dim)?)),
+                (None, 3) => c.err(key, 0..0, "is required in a 3D scene (mesh.z given): the side's solid and fluid conditions, e.g. solid = \"roller\" and fluid = \"impermeable\" for a symmetry plane".into()),
+                (Some(s), _) => c.err(key, s.solid.span(), "is for a 3D scene (a side z = const): give mesh.z, or drop it for plane strain".into()),
+                (None, _) => Ok(None),
+            }
         };
-        let plates = [&self.left, &self.right, &self.bottom, &self.top].iter().filter(|s| s.solid.get_ref() == "plate").count();
+        let boundary = Boundaries {
+            left: self.left.validate(c, "boundary.left", poro, dim)?,
+            right: self.right.validate(c, "boundary.right", poro, dim)?,
+            bottom: self.bottom.validate(c, "boundary.bottom", poro, dim)?,
+            top: self.top.validate(c, "boundary.top", poro, dim)?,
+            back: z_side(&self.back, "boundary.back")?,
+            front: z_side(&self.front, "boundary.front")?,
+        };
+        let raw_sides = [
+            Some(&self.left),
+            Some(&self.right),
+            Some(&self.bottom),
+            Some(&self.top),
+            self.back.as_ref(),
+            self.front.as_ref(),
+        ];
+        let plates = raw_sides
+            .iter()
+            .flatten()
+            .filter(|s| s.solid.get_ref() == "plate")
+            .count();
         if plates > 1 {
             return c.err("boundary", self.top.solid.span(), format!("{plates} sides are plates: at most one side may be a rigid plate"));
         }
-        let constrained = Side::ALL.iter().any(|&s| matches!(boundary.side(s).solid, SolidBc::Fixed));
-        let holds = |sides: [Side; 2]| sides.iter().any(|&s| matches!(boundary.side(s).solid, SolidBc::Roller | SolidBc::Fixed));
-        let rollers = holds([Side::Left, Side::Right]) && holds([Side::Bottom, Side::Top]);
+        let constrained = boundary
+            .sides()
+            .iter()
+            .any(|&s| matches!(boundary.side(s).solid, SolidBc::Fixed));
+        let holds = |sides: &[Side]| {
+            sides
+                .iter()
+                .any(|&s| matches!(boundary.side(s).solid, SolidBc::Roller | SolidBc::Fixed))
+        };
+        let rollers = boundary.sides().chunks(2).all(holds);
         if !constrained && !rollers {
+            let which = if dim == 3 {
+                "one side of each pair (x, y and z)"
+            } else {
+                "one vertical and one horizontal side"
+            };
             return c.err(
                 "boundary",
                 self.bottom.solid.span(),
-                "the solid can move as a rigid body: fix one side, or put rollers on one vertical and one horizontal side".into(),
+                format!(
+                    "the solid can move as a rigid body: fix one side, or put rollers on {which}"
+                ),
             );
         }
         Ok(boundary)
@@ -281,26 +399,65 @@ impl raw::Boundary {
 }
 
 impl raw::Side {
-    fn validate(&self, c: &Checker, key: &str, poro: bool) -> Result<SideBc, SceneError> {
-        let kind = c.choice(&format!("{key}.solid"), &self.solid, &["fixed", "roller", "free", "traction", "plate"])?;
-        let only = |k: &str, v: &Option<Spanned<Vec<Pair>>>, for_kind: &str| c.only_for(&format!("{key}.{k}"), v, kind == for_kind, &format!("solid = \"{for_kind}\""));
+    fn validate(
+        &self,
+        c: &Checker,
+        key: &str,
+        poro: bool,
+        dim: usize,
+    ) -> Result<SideBc, SceneError> {
+        let kind = c.choice(
+            &format!("{key}.solid"),
+            &self.solid,
+            &["fixed", "roller", "free", "traction", "plate"],
+        )?;
+        let only = |k: &str, v: &Option<Spanned<Vec<Pair>>>, for_kind: &str| {
+            c.only_for(
+                &format!("{key}.{k}"),
+                v,
+                kind == for_kind,
+                &format!("solid = \"{for_kind}\""),
+            )
+        };
         only("traction_x", &self.traction_x, "traction")?;
         only("traction_y", &self.traction_y, "traction")?;
         only("plate_force", &self.plate_force, "plate")?;
-        let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(&format!("{key}.{k}"), v).map(|points| Program { points });
+        only("traction_z", &self.traction_z, "traction")?;
+        if let (Some(v), 2) = (&self.traction_z, dim) {
+            return c.err(
+                &format!("{key}.traction_z"),
+                v.span(),
+                "is for a 3D scene (plane strain has no traction across z)".into(),
+            );
+        }
+        let program = |k: &str, v: &Spanned<Vec<Pair>>| {
+            c.points(&format!("{key}.{k}"), v)
+                .map(|points| Program { points })
+        };
         let solid = match kind {
             "fixed" => SolidBc::Fixed,
             "roller" => SolidBc::Roller,
             "free" => SolidBc::Free,
             "traction" => {
-                if self.traction_x.is_none() && self.traction_y.is_none() {
-                    return c.err(&format!("{key}.solid"), self.solid.span(), "solid = \"traction\" needs traction_x and/or traction_y = [[time, Pa], ...]".into());
+                if self.traction_x.is_none()
+                    && self.traction_y.is_none()
+                    && self.traction_z.is_none()
+                {
+                    return c.err(&format!("{key}.solid"), self.solid.span(), "solid = \"traction\" needs traction_x, traction_y (or in 3D traction_z) = [[time, Pa], ...]".into());
                 }
                 let prog = |k: &str, v: &Option<Spanned<Vec<Pair>>>| match v {
                     None => Ok(Program::constant(0.0)),
                     Some(v) => program(k, v),
                 };
-                SolidBc::Traction { x: prog("traction_x", &self.traction_x)?, y: prog("traction_y", &self.traction_y)? }
+                let z = match &self.traction_z {
+                    None => None,
+                    Some(v) => Some(program("traction_z", v)?),
+                };
+                SolidBc::Traction {
+                    x: prog("traction_x", &self.traction_x)?,
+                    y: prog("traction_y", &self.traction_y)?,
+                    z,
+                }
             }
             _ => match &self.plate_force {
                 None => return c.err(&format!("{key}.solid"), self.solid.span(), "solid = \"plate\" needs plate_force = [[time, N/m], ...]".into()),
@@ -393,9 +550,40 @@ impl raw::Output {
             if name.is_empty() || !name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_') {
                 return c.err(&format!("output.probes[{i}].name"), p.name.span(), format!("\"{name}\" is not allowed: use letters, digits and '_'"));
             }
-            let x = c.number(&format!("output.probes[{i}].x"), &p.x, |x| x >= mesh.x[0] && x <= mesh.x[1], &inside(mesh.x))?;
-            let y = c.number(&format!("output.probes[{i}].y"), &p.y, |y| y >= mesh.y[0] && y <= mesh.y[1], &inside(mesh.y))?;
-            output.probes.push(Probe { name, x, y });
+            let x = c.number(
+                &format!("output.probes[{i}].x"),
+                &p.x,
+                |x| x >= mesh.x[0] && x <= mesh.x[1],
+                &inside(mesh.x),
+            )?;
+            let y = c.number(
+                &format!("output.probes[{i}].y"),
+                &p.y,
+                |y| y >= mesh.y[0] && y <= mesh.y[1],
+                &inside(mesh.y),
+            )?;
+            let key = format!("output.probes[{i}].z");
+            let z = match (&p.z, mesh.z) {
+                (None, None) => None,
+                (Some(v), None) => {
+                    return c.err(
+                        &key,
+                        v.span(),
+                        "is for a 3D scene (mesh.z given): a 2D probe is a point (x, y)".into(),
+                    )
+                }
+                (None, Some(_)) => {
+                    return c.err(
+                        &format!("output.probes[{i}]"),
+                        p.name.span(),
+                        "needs z in a 3D scene (mesh.z given)".into(),
+                    )
+                }
+                (Some(v), Some(zr)) => {
+                    Some(c.number(&key, v, |z| z >= zr[0] && z <= zr[1], &inside(zr))?)
+                }
+            };
+            output.probes.push(Probe { name, x, y, z });
         }
         Ok(output)
     }

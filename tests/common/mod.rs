@@ -270,7 +270,13 @@ fn linear_kind(column: &str) -> &'static str {
     match column {
         _ if column.starts_with("reaction_") || column == "plate_force" => "force",
         _ if column.starts_with("p_") => "pressure",
-        _ if column.starts_with("ux_") || column.starts_with("uy_") || column == "plate_displacement" => "displacement",
+        _ if column.starts_with("ux_")
+            || column.starts_with("uy_")
+            || column.starts_with("uz_")
+            || column == "plate_displacement" =>
+        {
+            "displacement"
+        }
         _ if column.starts_with("l2_error_p") || column == "l2_norm_p" => "pressure L2",
         _ if column.starts_with("l2_error_u") || column == "l2_norm_u" => "displacement L2",
         "newton_iterations" | "linear_iterations" => "count",
@@ -314,4 +320,54 @@ pub fn assert_same_linear_run(what: &str, a: &[Row], b: &[Row], relative: f64) {
         }
     }
     eprintln!("{what}: at most {:.1e} of a physical scale ({})", worst.0, worst.1);
+}
+
+/// Field values of the last output step through the meshio reader, as
+/// (x, y) -> (pressure, stress_yy, u_y), so that points duplicated between
+/// rank pieces compare equal (and in 3D, the first of the points above
+/// one (x, y): a slab's fields do not vary along z).
+pub fn fields(out: &std::path::Path) -> Vec<((i64, i64), [f64; 3])> {
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_vtk.py");
+    let json = out.join("fields.json");
+    let o = Command::new("python3")
+        .arg(&script)
+        .arg(out.join("fields.pvd"))
+        .arg("--dump-json")
+        .arg(&json)
+        .output()
+        .expect("python3 is needed for the VTK read-back (scripts/test installs meshio)");
+    assert!(
+        o.status.success(),
+        "read_vtk.py failed (is meshio installed? scripts/test installs it): {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let pts = v["points"].as_array().unwrap();
+    let p = v["point_data"]["pressure"]["values"].as_array().unwrap();
+    let s = v["point_data"]["stress_yy"]["values"].as_array().unwrap();
+    let d = v["point_data"]["displacement"]["values"]
+        .as_array()
+        .unwrap();
+    let mut out: Vec<((i64, i64), [f64; 3])> = pts
+        .iter()
+        .enumerate()
+        .map(|(i, xy)| {
+            let key = (
+                (xy[0].as_f64().unwrap() * 1e9).round() as i64,
+                (xy[1].as_f64().unwrap() * 1e9).round() as i64,
+            );
+            (
+                key,
+                [
+                    p[i].as_f64().unwrap(),
+                    s[i].as_f64().unwrap(),
+                    d[i][1].as_f64().unwrap(),
+                ],
+            )
+        })
+        .collect();
+    out.sort_by_key(|a| a.0);
+    out.dedup_by(|a, b| a.0 == b.0);
+    out
 }

@@ -1,0 +1,260 @@
+//! The 3D discretization (hexahedra) against the 2D one and against the
+//! analytic references: a slab extruded in z between rollers on its z faces
+//! represents the plane-strain fields exactly (u_z = 0, nothing varies
+//! along z), so it must reproduce the 2D run on the matching mesh to the
+//! direct solve's round-off; any larger difference is a defect of the 3D
+//! code (its kernels, numbering, boundary conditions, loads or measures).
+//! Also 1 rank against 2 in 3D, and the refusals of what 3D cannot do yet.
+
+mod common;
+use common::*;
+
+/// The plane scene `text` extruded in z over [0, depth] with rollers on
+/// its back and front (impermeable for a poroelastic material), and its
+/// probes put at z = depth/2.
+fn extruded(text: &str, depth: f64) -> String {
+    let poro = text.contains("model = \"poroelastic\"");
+    let fluid = if poro {
+        "fluid = \"impermeable\"\n"
+    } else {
+        ""
+    };
+    let sides = format!(
+        "[boundary.back]\nsolid = \"roller\"\n{fluid}[boundary.front]\nsolid = \"roller\"\n{fluid}"
+    );
+    let mut out = String::new();
+    for line in text.lines() {
+        if line.starts_with("[boundary.left]") {
+            out.push_str(&sides);
+        }
+        let line = if line.starts_with("y = [") {
+            format!("{line}\nz = [0.0, {depth}]")
+        } else {
+            line.to_string()
+        };
+        // a probe { name = .., x = .., y = .. } gets its z
+        out.push_str(&line.replace(" }", &format!(", z = {} }}", depth / 2.0)));
+        out.push('\n');
+    }
+    out
+}
+
+/// A 3D history in the 2D run's units: forces per unit depth (N/m), L2
+/// norms per square root of the depth (they integrate a square over the
+/// volume), and without the columns a plane run has no counterpart of
+/// (u_z, reaction_z, the z faces' reactions), which are checked apart.
+fn per_unit_depth(rows: &[Row], depth: f64) -> Vec<Row> {
+    rows.iter()
+        .map(|r| {
+            r.iter()
+                .filter(|(k, _)| {
+                    !(k.starts_with("uz_")
+                        || k.starts_with("reaction_z_")
+                        || k.ends_with("_back")
+                        || k.ends_with("_front"))
+                })
+                .map(|(k, &v)| {
+                    let v = if k.starts_with("reaction_") || k == "plate_force" {
+                        v / depth
+                    } else if k.starts_with("l2_") {
+                        v / depth.sqrt()
+                    } else {
+                        v
+                    };
+                    (k.clone(), v)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The slab against the plane run, every column to 1e-8 of its physical
+/// scale (`assert_same_linear_run`): both are one direct solve per step of
+/// systems with the same exact solution, so they differ by the solves'
+/// round-off, ε κ of the scale (as 1 rank against 2, tests/parallel.rs);
+/// a wrong weight, a missing face or a lost component is 1e-3 or more.
+fn assert_slab_is_the_plane_run(name: &str, plane: &str, depth: f64) -> (Vec<Row>, Vec<Row>) {
+    let flat = history(&run_scene(&format!("{name}_2d"), plane, 1, &[]));
+    let slab = history(&run_scene(
+        &format!("{name}_3d"),
+        &extruded(plane, depth),
+        1,
+        &[],
+    ));
+    assert_same_linear_run(
+        &format!("{name}: 3D slab against 2D"),
+        &per_unit_depth(&slab, depth),
+        &flat,
+        1e-8,
+    );
+    (flat, slab)
+}
+
+#[test]
+fn a_terzaghi_column_in_3d_is_the_plane_column_and_the_analytic_solution() {
+    // configs/terzaghi.toml: a 0.1 m wide column; the slab is 0.1 m deep
+    // (two Q2 elements across z)
+    let depth = 0.1;
+    let (_, slab) = assert_slab_is_the_plane_run("terzaghi", &config("terzaghi.toml"), depth);
+    let end = slab.last().unwrap();
+    // the displacement stays in the plane: u_z at the probes is round-off
+    // of the settlement (3.3 mm at the end), at most 1e-8 of it
+    let settlement = end["uy_top"].abs();
+    for k in ["uz_top", "uz_base"] {
+        assert!(
+            end[k].abs() <= 1e-8 * settlement,
+            "{k} = {} against the settlement {settlement}",
+            end[k]
+        );
+    }
+    // the confined column's lateral stress acts alike on the x and z
+    // walls: the back's z reaction equals the left's x reaction (the
+    // faces have the same area, 0.1 m x 1 m), to round-off of the load
+    let load = end["reaction_y_bottom"];
+    assert!(
+        (end["reaction_z_back"] - end["reaction_x_left"]).abs() <= 1e-8 * load,
+        "{end:?}"
+    );
+    assert!(
+        (end["reaction_z_back"] + end["reaction_z_front"]).abs() <= 1e-8 * load,
+        "{end:?}"
+    );
+    // global equilibrium in N: 10 kPa over the 0.1 m x 0.1 m top
+    assert!((load - 100.0).abs() < 1e-9 * 100.0, "{end:?}");
+    // and the analytic solution, with the plane test's bound (space error
+    // against the backward-Euler series, tests/verification.rs: 1e-3)
+    assert!(end["l2_error_p_be"] / end["l2_norm_p"] < 1e-3, "{end:?}");
+}
+
+#[test]
+fn mandel_extruded_in_z_is_the_plane_mandel_problem() {
+    // configs/mandel.toml on a coarser mesh (h = 0.1, 10 x 10 Q2 elements;
+    // the slab is one element deep) to keep the test short; its plate
+    // carries F over the depth, so the plate force is in N in 3D
+    let depth = 0.1;
+    let plane = edit(&config("mandel.toml"), "h_min = 0.05", "h_min = 0.1");
+    let scene3 = edit(
+        &extruded(&plane, depth),
+        "plate_force = [[0.0, -1.0e4], [1.0e6, -1.0e4]]",
+        "plate_force = [[0.0, -1.0e3], [1.0e6, -1.0e3]]",
+    );
+    let (flat_out, slab_out) = (
+        run_scene("mandel_2d", &plane, 1, &[]),
+        run_scene("mandel_3d", &scene3, 1, &[]),
+    );
+    let (flat, slab) = (history(&flat_out), history(&slab_out));
+    assert_same_linear_run(
+        "mandel: 3D slab against 2D",
+        &per_unit_depth(&slab, depth),
+        &flat,
+        1e-8,
+    );
+    // the VTK fields (hexahedra, read back by meshio) are the plane ones
+    // at every node, to the same 1e-8 of each field's scale
+    let (f2, f3) = (fields(&flat_out), fields(&slab_out));
+    assert_eq!(
+        f2.len(),
+        f3.len(),
+        "the slab's nodes cover the plane's (x, y)"
+    );
+    for (k, what) in ["pressure", "stress_yy", "u_y"].iter().enumerate() {
+        let scale = f2.iter().map(|f| f.1[k].abs()).fold(0.0, f64::max);
+        for (a, b) in f2.iter().zip(&f3) {
+            assert_eq!(a.0, b.0);
+            assert!(
+                (a.1[k] - b.1[k]).abs() <= 1e-8 * scale,
+                "{what} at {:?}: 2D {} against 3D {}",
+                a.0,
+                a.1[k],
+                b.1[k]
+            );
+        }
+    }
+    // the Mandel-Cryer rise is there in 3D too (the plane test's bound on
+    // the exact peak 1.1069 p0, tests/verification.rs: 3 %)
+    let p0 = 1.0e4 / 2.0;
+    let peak = slab.iter().map(|r| r["p_centre"]).fold(0.0, f64::max) / p0;
+    assert!((peak - 1.1069).abs() < 0.03 * 1.1069, "peak {peak}");
+}
+
+#[test]
+fn a_3d_run_gives_the_same_answer_on_one_and_two_ranks() {
+    // the Terzaghi slab made wider along x (0.4 m, 8 elements: each rank
+    // owns a slab of elements across x) and deeper (0.2 m): the same
+    // bound and reasoning as tests/parallel.rs (1e-8 of a physical scale)
+    let scene = extruded(
+        &edit(&config("terzaghi.toml"), "x = [0.0, 0.1]", "x = [0.0, 0.4]"),
+        0.2,
+    );
+    let scene = edit(&scene, "x = 0.05", "x = 0.2");
+    let one = history(&run_scene("terzaghi3d_1", &scene, 1, &[]));
+    let two = history(&run_scene("terzaghi3d_2", &scene, 2, &[]));
+    assert_same_linear_run("3D: 2 ranks", &one, &two, 1e-8);
+}
+
+fn refused(name: &str, scene: &str, key: &str) {
+    let dir = workdir(name);
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, scene).unwrap();
+    let out = dir.join("out");
+    let o = porocontact(
+        1,
+        &[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+    assert!(err.contains(key), "{name}: the message names {key}: {err}");
+    assert!(
+        !out.exists(),
+        "{name}: nothing is written before the refusal"
+    );
+}
+
+#[test]
+fn what_3d_cannot_do_yet_and_bad_3d_input_are_refused() {
+    let slab = extruded(&config("terzaghi.toml"), 0.1);
+    // a z face left out
+    let without_front = slab.replace(
+        "[boundary.front]\nsolid = \"roller\"\nfluid = \"impermeable\"\n",
+        "",
+    );
+    refused("no_front", &without_front, "boundary.front");
+    // a z face in a plane scene
+    refused(
+        "back_in_2d",
+        &config("terzaghi.toml").replace(
+            "[boundary.left]",
+            "[boundary.back]\nsolid = \"roller\"\nfluid = \"impermeable\"\n[boundary.left]",
+        ),
+        "boundary.back",
+    );
+    // a probe without z in 3D, and with z in 2D
+    refused(
+        "probe_without_z",
+        &slab.replace(", z = 0.05 }", " }"),
+        "output.probes[0]",
+    );
+    refused(
+        "probe_z_in_2d",
+        &config("terzaghi.toml").replace("y = -1.0 }", "y = -1.0, z = 0.0 }"),
+        "output.probes[0].z",
+    );
+    // the plane references need rollers on the z faces
+    refused(
+        "reference_without_rollers",
+        &slab.replacen(
+            "[boundary.back]\nsolid = \"roller\"",
+            "[boundary.back]\nsolid = \"free\"",
+            1,
+        ),
+        "boundary.back.solid",
+    );
+    // an indenter (the sphere's contact is not there yet)
+    let indent = extruded(&config("indent.toml"), 0.01);
+    refused("indenter_in_3d", &indent, "indenter");
+}
