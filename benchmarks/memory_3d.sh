@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Peak memory of a 3D direct solve against `plan`'s estimate (issue 22):
+# Peak memory and time of a 3D solve, MUMPS LU (the default) against the
+# field split with GAMG (`-pc_type fieldsplit`), and `plan`'s estimate for
+# the default (issue 22):
 # a unit cube of Q2/Q1 hexahedra (configs/terzaghi_3d.toml's materials and
 # load, two steps, rollers on x = 0 and z = 0, the other lateral faces free
-# and drained), n elements per side, one rank, MUMPS LU.
+# and drained), n elements per side, one rank.
 #   bash benchmarks/memory_3d.sh [n ...]     (default: 6 10 14 18; needs
 # /usr/bin/time, Debian package "time")
 source "$(dirname "$0")/lib.sh"
 sizes=${*:-6 10 14 18}
-printf "%4s %9s %10s %14s %12s %8s\n" n elements unknowns "estimate MiB" "peak MiB" "wall s"
+printf "%4s %9s %10s %14s %-12s %10s %8s %8s\n" n elements unknowns "estimate MiB" solver "peak MiB" "wall s" "Krylov"
 for n in $sizes; do
   scene="$work/cube_$n.toml"
   h=$(python3 -c "print(1.0 / $n)")
@@ -25,7 +27,12 @@ PY
   plan=$("$bin" plan "$scene")
   unknowns=$(echo "$plan" | awk '/^  total/ {print $2}')
   estimate=$(echo "$plan" | awk '/estimated memory/ {print $3}')
-  /usr/bin/time -f "%M %e" -o "$work/time_$n" env OPENBLAS_NUM_THREADS=1 "$bin" run "$scene" --out "$work/out_$n" --force >/dev/null 2>&1
-  read -r kib wall < "$work/time_$n"
-  printf "%4s %9s %10s %14s %12.0f %8s\n" "$n" $((n * n * n)) "$unknowns" "$estimate" "$(python3 -c "print($kib / 1024)")" "$wall"
+  for solver in lu fieldsplit; do
+    opts=()
+    [ "$solver" = fieldsplit ] && opts=(-pc_type fieldsplit)
+    /usr/bin/time -f "%M %e" -o "$work/time_$n" env OPENBLAS_NUM_THREADS=1 "$bin" run "$scene" --out "$work/out_${n}_$solver" --force "${opts[@]}" >/dev/null 2>&1
+    read -r kib wall < "$work/time_$n"
+    krylov=$(awk -F, 'NR > 1 {s = s (s ? "+" : "") $5} END {print s}' "$work/out_${n}_$solver/history.csv")
+    printf "%4s %9s %10s %14s %-12s %10.0f %8s %8s\n" "$n" $((n * n * n)) "$unknowns" "$estimate" "$solver" "$(python3 -c "print($kib / 1024)")" "$wall" "$krylov"
+  done
 done

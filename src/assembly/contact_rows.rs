@@ -46,6 +46,7 @@ impl Discretization {
         let ncp = contact::normal_ncp(lambda, &gd, ind.complementarity);
         let fr = contact::contact_force(&circle, x, lambda, lambda_t);
         let mut res = [-fr.f[0], -fr.f[1], ncp.residual, 0.0];
+        let force = [fr.f[0], fr.f[1]];
         let mut jac = [
             -fr.df_du[0][0], -fr.df_du[0][1], -fr.df_dlambda_n[0], -fr.df_dlambda_t[0],
             -fr.df_du[1][0], -fr.df_du[1][1], -fr.df_dlambda_n[1], -fr.df_dlambda_t[1],
@@ -80,7 +81,7 @@ impl Discretization {
             jac[12..16].copy_from_slice(&[f.d_u[0], f.d_u[1], f.d_lambda_n, f.d_lambda_t]);
             stick = matches!(f.state, contact::FrictionState::Stick);
         }
-        let state = ContactState { x, lambda, lambda_t, gap: gd.g, active: ncp.active, stick, force: fr.f, weight: cn.weight };
+        let state = ContactState { x, lambda, lambda_t, gap: gd.g, active: ncp.active, stick, force, weight: cn.weight };
         (state, res, jac)
     }
 

@@ -8,7 +8,7 @@ use super::layout::CooLayout;
 use crate::dofs::{DofMap, NONE, PRESSURE};
 use crate::fe::ReferenceElement;
 use crate::mesh::Mesh;
-use crate::physics::contact::Circle;
+use crate::physics::contact::Indenter;
 use crate::physics::poroelastic::{self, Constants};
 use crate::scene::{Scene, Side};
 
@@ -173,21 +173,23 @@ impl Discretization {
 
     /// The indenter's circle at time t, at the prescribed depth (under
     /// force control the depth is in the state: `circle_at`).
-    pub fn circle(&self, t: f64) -> Option<Circle> {
+    pub fn circle(&self, t: f64) -> Option<Indenter> {
         self.circle_at(t, &[])
     }
 
     /// The indenter's circle at time t for the gathered state `u` (which
     /// holds the depth under force control).
-    pub fn circle_at(&self, t: f64, u: &[f64]) -> Option<Circle> {
+    pub fn circle_at(&self, t: f64, u: &[f64]) -> Option<Indenter> {
         let top = self.scene.mesh.y[1];
-        self.scene.indenter.as_ref().map(|ind| Circle {
-            radius: ind.radius,
-            centre: match self.frame {
-                Frame::Lab => ind.centre_at(t, top, self.indenter_depth(u).unwrap_or(ind.depth.value(t))),
-                // fixed in its own frame, at the mesh position it starts from
-                Frame::Comoving { depth, .. } => [ind.x0, top + ind.radius - self.indenter_depth(u).unwrap_or(depth)],
-            },
+        self.scene.indenter.as_ref().map(|ind| {
+            Indenter::cylinder(
+                ind.radius,
+                match self.frame {
+                    Frame::Lab => ind.centre_at(t, top, self.indenter_depth(u).unwrap_or(ind.depth.value(t))),
+                    // fixed in its own frame, at the mesh position it starts from
+                    Frame::Comoving { depth, .. } => [ind.x0, top + ind.radius - self.indenter_depth(u).unwrap_or(depth)],
+                },
+            )
         })
     }
 

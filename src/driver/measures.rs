@@ -97,7 +97,7 @@ impl ContactMeasures {
         world.all_reduce_into(&share.x_min, &mut gmin, SystemOperation::min());
         world.all_reduce_into(&share.x_max, &mut gmax, SystemOperation::max());
         let load = crate::physics::contact::indenter_loads(
-            crate::physics::contact::indenter_force([[total[0], total[1]]]),
+            crate::physics::contact::indenter_force([[total[0], total[1], 0.0]]),
             [ind.direction, 0.0],
         );
         let (a_left, a_right) = if total[2] > 0.0 { (c[0] - gmin, gmax - c[0]) } else { (0.0, 0.0) };

@@ -1,6 +1,12 @@
-//! Rigid circular indenter on the substrate's top surface: exact contact
-//! geometry and the semismooth-Newton complementarity rows for frictionless
-//! and Coulomb-frictional contact with nodal Lagrange multipliers.
+//! Rigid indenter on the substrate's top surface, a cylinder (the circle
+//! of plane strain, axis along z) or a sphere: exact contact geometry and
+//! the semismooth-Newton complementarity rows for frictionless and
+//! Coulomb-frictional contact with nodal Lagrange multipliers. The
+//! geometry works in space (a plane point is the z = 0 slice's, `Point`);
+//! friction has one tangential multiplier, along the cylinder's tangent
+//! `t = (-n_y, n_x, 0)`, and the notes below are written for the plane,
+//! where all of it was derived: on a sphere the normal rows are the same
+//! with 3-vectors (`(I - n nᵀ)/r` is then the sphere's curvature).
 //!
 //! Pure functions on small fixed-size arrays, the tangent next to the
 //! residual. No mesh, no PETSc, no MPI here.
@@ -158,13 +164,44 @@
 //!   nodes per iteration (`NcpRow::active`, `FrictionRow::state`) is the
 //!   quickest diagnostic of active-set cycling; cap the iteration count.
 
-/// Rigid circular indenter (a cylinder in plane strain).
+/// The indenter's shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    /// A cylinder with its axis along z: the circle of plane strain, and
+    /// the same circle in every z-slice of a 3D scene. Its normal lies in
+    /// the x-y plane.
+    Cylinder,
+    /// A sphere (3D).
+    Sphere,
+}
+
+/// Rigid indenter: a cylinder (the circle of plane strain) or a sphere.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Circle {
+pub struct Indenter {
     /// `R`, m.
     pub radius: f64,
-    /// `c = (c_x, c_y)`, m.
-    pub centre: [f64; 2],
+    /// `c = (c_x, c_y, c_z)`, m (a cylinder's c_z is not used: it is a
+    /// point of its axis).
+    pub centre: [f64; 3],
+    pub shape: Shape,
+}
+
+/// A point of the plane (z = 0) or of space: the kernels work in space,
+/// and a plane point is the z = 0 slice's.
+pub trait Point: Copy {
+    fn xyz(self) -> [f64; 3];
+}
+
+impl Point for [f64; 2] {
+    fn xyz(self) -> [f64; 3] {
+        [self[0], self[1], 0.0]
+    }
+}
+
+impl Point for [f64; 3] {
+    fn xyz(self) -> [f64; 3] {
+        self
+    }
 }
 
 /// The exact gap at a point and its first and second derivatives with respect
@@ -172,74 +209,107 @@ pub struct Circle {
 /// displacement, since `x = X + u`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GapDerivs {
-    /// `g = |x - c| - R`, m; negative when the point penetrates the circle.
+    /// `g = |x - c| - R`, m; negative when the point penetrates the indenter.
     pub g: f64,
-    /// `∂g/∂x = n`, dimensionless.
-    pub dg_dx: [f64; 2],
-    /// `∂²g/∂x² = (I - n nᵀ) / |x - c|`, 1/m (symmetric).
-    pub d2g_dx2: [[f64; 2]; 2],
+    /// `∂g/∂x = n`, dimensionless (n_z = 0 for a cylinder).
+    pub dg_dx: [f64; 3],
+    /// `∂²g/∂x² = (I - n nᵀ) / |x - c|` (a cylinder's: in the x-y plane
+    /// only), 1/m (symmetric).
+    pub d2g_dx2: [[f64; 3]; 3],
 }
 
-/// Local frame of a point seen from the centre.
+/// Local frame of a point seen from the centre (from the axis, for a
+/// cylinder).
 #[derive(Debug, Clone, Copy)]
 struct Frame {
     /// `|x - c|`, m.
     r: f64,
-    n: [f64; 2],
-    t: [f64; 2],
+    n: [f64; 3],
+    /// `(-n_y, n_x, 0)`: the tangent in the x-y plane (unit where n_z = 0,
+    /// which is everywhere on a cylinder; friction uses it there only).
+    t: [f64; 3],
     /// `∂n/∂x = (I - n nᵀ) / r`, 1/m.
-    dn_dx: [[f64; 2]; 2],
+    dn_dx: [[f64; 3]; 3],
 }
 
-impl Circle {
+impl Indenter {
+    /// The cylinder of plane strain, centre (c_x, c_y).
+    pub fn cylinder(radius: f64, centre: [f64; 2]) -> Indenter {
+        Indenter { radius, centre: [centre[0], centre[1], 0.0], shape: Shape::Cylinder }
+    }
+
+    /// A sphere with centre c.
+    pub fn sphere(radius: f64, centre: [f64; 3]) -> Indenter {
+        Indenter { radius, centre, shape: Shape::Sphere }
+    }
+
     /// The frame at `x`. If `x` coincides with the centre (only reachable by
     /// a wild Newton iterate penetrating by `R`), the normal falls back to
-    /// `(0, -1)` and the curvature terms are dropped so that everything
+    /// `(0, -1, 0)` and the curvature terms are dropped so that everything
     /// stays finite: the next iterate is then driven by the exact gap.
-    fn frame(&self, x: [f64; 2]) -> Frame {
-        let d = [x[0] - self.centre[0], x[1] - self.centre[1]];
-        let r = d[0].hypot(d[1]);
-        if r > 0.0 {
-            let n = [d[0] / r, d[1] / r];
-            let t = [-n[1], n[0]];
-            // I - n nᵀ = t tᵀ in 2D; this form is exactly symmetric and
-            // exactly singular along n.
-            let dn_dx = [
-                [t[0] * t[0] / r, t[0] * t[1] / r],
-                [t[1] * t[0] / r, t[1] * t[1] / r],
-            ];
-            Frame { r, n, t, dn_dx }
-        } else {
-            Frame {
-                r,
-                n: [0.0, -1.0],
-                t: [1.0, 0.0],
-                dn_dx: [[0.0; 2]; 2],
+    fn frame(&self, x: impl Point) -> Frame {
+        let x = x.xyz();
+        let c = self.centre;
+        let fallback = Frame { r: 0.0, n: [0.0, -1.0, 0.0], t: [1.0, 0.0, 0.0], dn_dx: [[0.0; 3]; 3] };
+        match self.shape {
+            Shape::Cylinder => {
+                let d = [x[0] - c[0], x[1] - c[1]];
+                let r = d[0].hypot(d[1]);
+                if !(r > 0.0) {
+                    return Frame { r, ..fallback };
+                }
+                let n = [d[0] / r, d[1] / r, 0.0];
+                let t = [-n[1], n[0], 0.0];
+                // I - n nᵀ = t tᵀ in the plane; this form is exactly
+                // symmetric and exactly singular along n
+                let mut dn_dx = [[0.0; 3]; 3];
+                for a in 0..2 {
+                    for b in 0..2 {
+                        dn_dx[a][b] = t[a] * t[b] / r;
+                    }
+                }
+                Frame { r, n, t, dn_dx }
+            }
+            Shape::Sphere => {
+                let d = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
+                let r = d[0].hypot(d[1]).hypot(d[2]);
+                if !(r > 0.0) {
+                    return Frame { r, ..fallback };
+                }
+                let n = [d[0] / r, d[1] / r, d[2] / r];
+                let mut dn_dx = [[0.0; 3]; 3];
+                for a in 0..3 {
+                    for b in 0..3 {
+                        dn_dx[a][b] = (if a == b { 1.0 } else { 0.0 } - n[a] * n[b]) / r;
+                    }
+                }
+                Frame { r, n, t: [-n[1], n[0], 0.0], dn_dx }
             }
         }
     }
 
     /// Exact gap `g = |x - c| - R` (m) of the point `x`: positive outside the
-    /// circle, negative when penetrating. Not linearised: the circle's
-    /// curvature enters Newton through `gap_and_derivatives`.
-    pub fn gap(&self, x: [f64; 2]) -> f64 {
+    /// indenter, negative when penetrating. Not linearised: the curvature
+    /// enters Newton through `gap_and_derivatives`.
+    pub fn gap(&self, x: impl Point) -> f64 {
         self.frame(x).r - self.radius
     }
 
-    /// Unit normal `n = (x - c) / |x - c|`, from the centre towards the point
-    /// (into the substrate): `(0, -1)` directly below the centre.
-    pub fn normal(&self, x: [f64; 2]) -> [f64; 2] {
+    /// Unit normal `n = (x - c) / |x - c|`, from the centre (the axis)
+    /// towards the point (into the substrate): `(0, -1, 0)` directly below
+    /// the centre.
+    pub fn normal(&self, x: impl Point) -> [f64; 3] {
         self.frame(x).n
     }
 
-    /// Unit tangent `t = (-n_y, n_x)` (`n` rotated by +90 degrees):
-    /// `(+1, 0)` directly below the centre.
-    pub fn tangent(&self, x: [f64; 2]) -> [f64; 2] {
+    /// The tangent `t = (-n_y, n_x, 0)` (`n` rotated by +90 degrees about
+    /// z): `(+1, 0, 0)` directly below the centre.
+    pub fn tangent(&self, x: impl Point) -> [f64; 3] {
         self.frame(x).t
     }
 
     /// `g`, `∂g/∂x = n` and `∂²g/∂x² = ∂n/∂x = (I - n nᵀ) / |x - c|`.
-    pub fn gap_and_derivatives(&self, x: [f64; 2]) -> GapDerivs {
+    pub fn gap_and_derivatives(&self, x: impl Point) -> GapDerivs {
         let f = self.frame(x);
         GapDerivs {
             g: f.r - self.radius,
@@ -248,8 +318,8 @@ impl Circle {
         }
     }
 
-    /// Angle `θ` (rad) of the point seen from the centre, measured from the
-    /// downward vertical, positive on the `+x` side:
+    /// Angle `θ` (rad) of the point seen from the centre in the x-y plane,
+    /// measured from the downward vertical, positive on the `+x` side:
     ///
     /// ```text
     /// θ = atan2(x_x - c_x, c_y - x_y)        θ ∈ (-π, π]
@@ -258,7 +328,8 @@ impl Circle {
     /// `θ = 0` directly below the centre, `θ = π/2` level with it on the
     /// `+x` side. The paper's Fig. 4 plots the contact pressure `p_c / G`
     /// against this angle (with `p_c,i = λ_n,i / w_i`, see the module notes).
-    pub fn arc_angle(&self, x: [f64; 2]) -> f64 {
+    pub fn arc_angle(&self, x: impl Point) -> f64 {
+        let x = x.xyz();
         (x[0] - self.centre[0]).atan2(self.centre[1] - x[1])
     }
 }
@@ -280,8 +351,8 @@ pub struct NcpRow {
     /// `∂C_n/∂λ_t`, dimensionless (always 0 for the normal row; kept so that
     /// the caller can assemble both rows the same way).
     pub d_lambda_t: f64,
-    /// `∂C_n/∂u` of the node's two displacement dofs, Pa.
-    pub d_u: [f64; 2],
+    /// `∂C_n/∂u` of the node's displacement dofs (u_z's 0 on a cylinder), Pa.
+    pub d_u: [f64; 3],
     /// Whether the node is in contact, `a = λ_n - c_n g > 0`.
     pub active: bool,
 }
@@ -298,7 +369,7 @@ pub struct NcpRow {
 /// `C_n = 0` iff `g ≥ 0`, `λ_n ≥ 0`, `λ_n g = 0`. `c_n` (Pa, > 0) is the
 /// complementarity constant; see the module notes for its scaling
 /// (`c_n ≈ E*`). The kink `a = 0` takes the open branch. The gap enters
-/// through `gap` (from `Circle::gap_and_derivatives` at the node's current
+/// through `gap` (from `Indenter::gap_and_derivatives` at the node's current
 /// position), so `∂C/∂u = c_n ∂g/∂x`.
 pub fn normal_ncp(lambda_n: f64, gap: &GapDerivs, c_n: f64) -> NcpRow {
     debug_assert!(c_n > 0.0, "c_n must be positive, got {c_n}");
@@ -308,7 +379,7 @@ pub fn normal_ncp(lambda_n: f64, gap: &GapDerivs, c_n: f64) -> NcpRow {
             residual: c_n * gap.g,
             d_lambda_n: 0.0,
             d_lambda_t: 0.0,
-            d_u: [c_n * gap.dg_dx[0], c_n * gap.dg_dx[1]],
+            d_u: [c_n * gap.dg_dx[0], c_n * gap.dg_dx[1], c_n * gap.dg_dx[2]],
             active: true,
         }
     } else {
@@ -316,7 +387,7 @@ pub fn normal_ncp(lambda_n: f64, gap: &GapDerivs, c_n: f64) -> NcpRow {
             residual: lambda_n,
             d_lambda_n: 1.0,
             d_lambda_t: 0.0,
-            d_u: [0.0; 2],
+            d_u: [0.0; 3],
             active: false,
         }
     }
@@ -326,40 +397,44 @@ pub fn normal_ncp(lambda_n: f64, gap: &GapDerivs, c_n: f64) -> NcpRow {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceRow {
     /// `f_sub = λ_n n + λ_t t`, N/m.
-    pub f: [f64; 2],
+    pub f: [f64; 3],
     /// `∂f_i/∂u_j = λ_n (∂n/∂x)_ij + λ_t (J ∂n/∂x)_ij`, Pa; not symmetric
     /// when `λ_t ≠ 0`.
-    pub df_du: [[f64; 2]; 2],
+    pub df_du: [[f64; 3]; 3],
     /// `∂f/∂λ_n = n`.
-    pub df_dlambda_n: [f64; 2],
+    pub df_dlambda_n: [f64; 3],
     /// `∂f/∂λ_t = t`.
-    pub df_dlambda_t: [f64; 2],
+    pub df_dlambda_t: [f64; 3],
 }
 
 /// Contact force ON THE SUBSTRATE at a node at current position `x`:
 ///
 /// ```text
 /// f_sub = λ_n n(x) + λ_t t(x)
-/// ∂f/∂u = (λ_n I + λ_t J) (I - n nᵀ) / |x - c|,   J = [[0, -1], [1, 0]]
+/// ∂f/∂u = (λ_n I + λ_t J) (I - n nᵀ) / |x - c|,   J = the rotation by +90° about z
 /// ```
+///
+/// (a tangential force on a cylinder only: λ_t = 0 on a sphere).
 ///
 /// The force follows the current normal, so the curvature term
 /// `λ_n (I - n nᵀ)/r` (a geometric stiffness, of relative size
 /// `λ_n / (r K)`) is part of the exact tangent. The caller subtracts `f`
 /// from `R_u = f_int - f_ext` and `df_*` from the Jacobian.
-pub fn contact_force(circle: &Circle, x: [f64; 2], lambda_n: f64, lambda_t: f64) -> ForceRow {
-    let fr = circle.frame(x);
+pub fn contact_force(indenter: &Indenter, x: impl Point, lambda_n: f64, lambda_t: f64) -> ForceRow {
+    let fr = indenter.frame(x);
     let (n, t, h) = (fr.n, fr.t, fr.dn_dx);
-    let mut df_du = [[0.0; 2]; 2];
-    for j in 0..2 {
-        // (J H)_0j = -H_1j, (J H)_1j = H_0j
+    let mut df_du = [[0.0; 3]; 3];
+    for j in 0..3 {
+        // (J H)_0j = -H_1j, (J H)_1j = H_0j, (J H)_2j = 0
         df_du[0][j] = lambda_n * h[0][j] - lambda_t * h[1][j];
         df_du[1][j] = lambda_n * h[1][j] + lambda_t * h[0][j];
+        df_du[2][j] = lambda_n * h[2][j];
     }
     ForceRow {
         f: [
             lambda_n * n[0] + lambda_t * t[0],
             lambda_n * n[1] + lambda_t * t[1],
+            lambda_n * n[2] + lambda_t * t[2],
         ],
         df_du,
         df_dlambda_n: n,
@@ -373,7 +448,7 @@ pub struct SlipIncrement {
     /// `s = d · t`, m.
     pub s: f64,
     /// `∂s/∂u = t (1 - n·d / r)`, dimensionless.
-    pub ds_du: [f64; 2],
+    pub ds_du: [f64; 3],
 }
 
 /// Backward-Euler slip increment relative to the (translating) indenter:
@@ -386,26 +461,20 @@ pub struct SlipIncrement {
 /// `x = X + u` its current position, `c` the current centre (from
 /// `circle`) and `c_old` the centre at the start of the step. Both `x` and
 /// `du` depend on `u` with unit derivative; `c`, `c_old`, `u_old` are data.
-pub fn slip_increment(
-    circle: &Circle,
-    x: [f64; 2],
-    du: [f64; 2],
-    c_old: [f64; 2],
-) -> SlipIncrement {
-    let fr = circle.frame(x);
-    let d = [
-        du[0] - (circle.centre[0] - c_old[0]),
-        du[1] - (circle.centre[1] - c_old[1]),
-    ];
-    let s = d[0] * fr.t[0] + d[1] * fr.t[1];
+pub fn slip_increment(indenter: &Indenter, x: impl Point, du: impl Point, c_old: impl Point) -> SlipIncrement {
+    let fr = indenter.frame(x);
+    let (du, c_old, c) = (du.xyz(), c_old.xyz(), indenter.centre);
+    let d = [du[0] - (c[0] - c_old[0]), du[1] - (c[1] - c_old[1]), du[2] - (c[2] - c_old[2])];
+    // the z terms are exact zeros on a cylinder (t_z = n_z = 0)
+    let s = d[0] * fr.t[0] + d[1] * fr.t[1] + d[2] * fr.t[2];
     let factor = if fr.r > 0.0 {
-        1.0 - (fr.n[0] * d[0] + fr.n[1] * d[1]) / fr.r
+        1.0 - (fr.n[0] * d[0] + fr.n[1] * d[1] + fr.n[2] * d[2]) / fr.r
     } else {
         1.0
     };
     SlipIncrement {
         s,
-        ds_du: [fr.t[0] * factor, fr.t[1] * factor],
+        ds_du: [fr.t[0] * factor, fr.t[1] * factor, fr.t[2] * factor],
     }
 }
 
@@ -443,8 +512,8 @@ pub struct FrictionRow {
     pub d_lambda_n: f64,
     /// `∂C_t/∂λ_t`, dimensionless.
     pub d_lambda_t: f64,
-    /// `∂C_t/∂u` of the node's two displacement dofs, Pa.
-    pub d_u: [f64; 2],
+    /// `∂C_t/∂u` of the node's displacement dofs, Pa.
+    pub d_u: [f64; 3],
     /// Branch used.
     pub state: FrictionState,
 }
@@ -477,23 +546,15 @@ pub struct FrictionRow {
 /// recomputed from `circle` and `x` (cheap), so it cannot disagree with the
 /// position used for the slip. With `μ = 0` the row is `C_t = λ_t` in every
 /// state (`∂C/∂λ_t = 1`, all else 0).
-pub fn friction_ncp(
-    lambda_n: f64,
-    lambda_t: f64,
-    circle: &Circle,
-    x: [f64; 2],
-    du: [f64; 2],
-    c_old: [f64; 2],
-    p: &FrictionParams,
-) -> FrictionRow {
+pub fn friction_ncp(lambda_n: f64, lambda_t: f64, indenter: &Indenter, x: impl Point, du: impl Point, c_old: impl Point, p: &FrictionParams) -> FrictionRow {
     debug_assert!(p.mu >= 0.0, "mu must be non-negative, got {}", p.mu);
     debug_assert!(p.c_n > 0.0 && p.c_t > 0.0, "c_n, c_t must be positive");
-    coulomb_return(lambda_n, lambda_t, circle, x, du, c_old, p, |_, _, _, slip| {
+    coulomb_return(lambda_n, lambda_t, indenter, x, du, c_old, p, |_, _, _, slip| {
         let stick = FrictionRow {
             residual: p.c_t * slip.s,
             d_lambda_n: 0.0,
             d_lambda_t: 0.0,
-            d_u: [p.c_t * slip.ds_du[0], p.c_t * slip.ds_du[1]],
+            d_u: [p.c_t * slip.ds_du[0], p.c_t * slip.ds_du[1], p.c_t * slip.ds_du[2]],
             state: FrictionState::Stick,
         };
         (lambda_t - p.c_t * slip.s, stick)
@@ -511,26 +572,26 @@ pub fn friction_ncp(
 fn coulomb_return(
     lambda_n: f64,
     lambda_t: f64,
-    circle: &Circle,
-    x: [f64; 2],
-    du: [f64; 2],
-    c_old: [f64; 2],
+    indenter: &Indenter,
+    x: impl Point,
+    du: impl Point,
+    c_old: impl Point,
     p: &FrictionParams,
     stick: impl FnOnce(&Frame, f64, f64, &SlipIncrement) -> (f64, FrictionRow),
 ) -> FrictionRow {
-    let fr = circle.frame(x);
-    let a = augmented_normal(lambda_n, fr.r - circle.radius, p.c_n);
+    let fr = indenter.frame(x);
+    let a = augmented_normal(lambda_n, fr.r - indenter.radius, p.c_n);
     if a <= 0.0 || a.is_nan() {
         return FrictionRow {
             residual: lambda_t,
             d_lambda_n: 0.0,
             d_lambda_t: 1.0,
-            d_u: [0.0; 2],
+            d_u: [0.0; 3],
             state: FrictionState::Open,
         };
     }
     let bound = p.mu * a;
-    let slip = slip_increment(circle, x, du, c_old);
+    let slip = slip_increment(indenter, x, du, c_old);
     let (trial, stick_row) = stick(&fr, a, bound, &slip);
     if trial.abs() < bound {
         stick_row
@@ -541,7 +602,7 @@ fn coulomb_return(
             residual: lambda_t - bound * sigma,
             d_lambda_n: -p.mu * sigma,
             d_lambda_t: 1.0,
-            d_u: [k * fr.n[0], k * fr.n[1]],
+            d_u: [k * fr.n[0], k * fr.n[1], k * fr.n[2]],
             state: FrictionState::Slip,
         }
     }
@@ -561,18 +622,18 @@ fn coulomb_return(
 /// the node's slip relative to the indenter. In the transient law that is
 /// σ = sign(λ_t - c_t s) on the slip branch, which for a sliding step is
 /// -sign(s); the caller passes the steady value of -sign(s).
-pub fn steady_slip_ncp(lambda_n: f64, lambda_t: f64, circle: &Circle, x: [f64; 2], sigma: f64, p: &FrictionParams) -> FrictionRow {
-    let fr = circle.frame(x);
-    let a = augmented_normal(lambda_n, fr.r - circle.radius, p.c_n);
+pub fn steady_slip_ncp(lambda_n: f64, lambda_t: f64, indenter: &Indenter, x: impl Point, sigma: f64, p: &FrictionParams) -> FrictionRow {
+    let fr = indenter.frame(x);
+    let a = augmented_normal(lambda_n, fr.r - indenter.radius, p.c_n);
     if a <= 0.0 || a.is_nan() {
-        return FrictionRow { residual: lambda_t, d_lambda_n: 0.0, d_lambda_t: 1.0, d_u: [0.0; 2], state: FrictionState::Open };
+        return FrictionRow { residual: lambda_t, d_lambda_n: 0.0, d_lambda_t: 1.0, d_u: [0.0; 3], state: FrictionState::Open };
     }
     let k = p.mu * sigma * p.c_n;
     FrictionRow {
         residual: lambda_t - p.mu * a * sigma,
         d_lambda_n: -p.mu * sigma,
         d_lambda_t: 1.0,
-        d_u: [k * fr.n[0], k * fr.n[1]],
+        d_u: [k * fr.n[0], k * fr.n[1], k * fr.n[2]],
         state: FrictionState::Slip,
     }
 }
@@ -626,16 +687,16 @@ pub fn steady_slip_ncp(lambda_n: f64, lambda_t: f64, circle: &Circle, x: [f64; 2
 pub fn elastic_stick_ncp(
     lambda_n: f64,
     lambda_t: f64,
-    circle: &Circle,
-    x: [f64; 2],
-    du: [f64; 2],
-    c_old: [f64; 2],
+    indenter: &Indenter,
+    x: impl Point,
+    du: impl Point,
+    c_old: impl Point,
     gamma_old: f64,
     gamma_crit: f64,
     p: &FrictionParams,
 ) -> FrictionRow {
     debug_assert!(gamma_crit >= 0.0, "gamma_crit must not be negative, got {gamma_crit}");
-    coulomb_return(lambda_n, lambda_t, circle, x, du, c_old, p, |fr, a, bound, slip| {
+    coulomb_return(lambda_n, lambda_t, indenter, x, du, c_old, p, |fr, a, bound, slip| {
         // k_s = μ ξ / γ_crit, N/m per m; infinite for exact stick. The stick
         // branch needs μ ξ > 0; with μ = 0 the bound is 0 and only the slip
         // branch is reached.
@@ -649,7 +710,7 @@ pub fn elastic_stick_ncp(
             trial = lambda_t - p.c_t * s_pl;
             // ∂(1/k_s)/∂ξ = -compliance / ξ; ∂ξ/∂λ_n = 1, ∂ξ/∂u = -c_n n
             let d_xi = -p.c_t * compliance * lambda_t / a;
-            stick_row = (p.c_t * s_pl, d_xi, p.c_t * compliance, [p.c_t * slip.ds_du[0], p.c_t * slip.ds_du[1]]);
+            stick_row = (p.c_t * s_pl, d_xi, p.c_t * compliance, slip.ds_du.map(|d| p.c_t * d));
         } else {
             // a soft stick: the constant is k_s itself, C = k_s s_pl =
             // λ_t + k_s (γ_old + s), and the trial is the elastic predictor
@@ -659,14 +720,14 @@ pub fn elastic_stick_ncp(
             // iterations without convergence at mu = 0.01, gamma_crit = 10 um).
             trial = -k_s * (slip.s + gamma_old);
             let d_xi = p.mu / gamma_crit * (slip.s + gamma_old);
-            stick_row = (lambda_t + k_s * (slip.s + gamma_old), d_xi, 1.0, [k_s * slip.ds_du[0], k_s * slip.ds_du[1]]);
+            stick_row = (lambda_t + k_s * (slip.s + gamma_old), d_xi, 1.0, slip.ds_du.map(|d| k_s * d));
         }
         let (residual, d_xi, d_lambda_t, c_ds) = stick_row;
         let stick = FrictionRow {
             residual,
             d_lambda_n: d_xi,
             d_lambda_t,
-            d_u: [c_ds[0] - d_xi * p.c_n * fr.n[0], c_ds[1] - d_xi * p.c_n * fr.n[1]],
+            d_u: [c_ds[0] - d_xi * p.c_n * fr.n[0], c_ds[1] - d_xi * p.c_n * fr.n[1], c_ds[2] - d_xi * p.c_n * fr.n[2]],
             state: FrictionState::Stick,
         };
         (trial, stick)
@@ -692,11 +753,12 @@ pub fn elastic_slip_of(lambda_n: f64, lambda_t: f64, mu: f64, gamma_crit: f64) -
 /// Total force ON THE INDENTER (N/m): minus the sum of the nodal contact
 /// forces on the substrate, `F = -Σ f_sub`. Sum only over the nodes this
 /// process owns and reduce across processes afterwards.
-pub fn indenter_force<I: IntoIterator<Item = [f64; 2]>>(f_sub: I) -> [f64; 2] {
-    let mut f = [0.0; 2];
+pub fn indenter_force<I: IntoIterator<Item = [f64; 3]>>(f_sub: I) -> [f64; 3] {
+    let mut f = [0.0; 3];
     for fi in f_sub {
-        f[0] -= fi[0];
-        f[1] -= fi[1];
+        for a in 0..3 {
+            f[a] -= fi[a];
+        }
     }
     f
 }
@@ -719,7 +781,7 @@ pub struct IndenterLoad {
 /// indentation) gives `F_s = 0`. For the paper's horizontal sliding pass the
 /// horizontal direction, so that the indentation component of the motion
 /// does not mix into `F_s`.
-pub fn indenter_loads(force: [f64; 2], sliding_direction: [f64; 2]) -> IndenterLoad {
+pub fn indenter_loads(force: [f64; 3], sliding_direction: [f64; 2]) -> IndenterLoad {
     let len = sliding_direction[0].hypot(sliding_direction[1]);
     let shear = if len > 0.0 {
         -(force[0] * sliding_direction[0] + force[1] * sliding_direction[1]) / len
@@ -766,7 +828,7 @@ mod tests {
 
     /// Points around a circle of radius R centred at (0.2R, 0.9R): below the
     /// centre, on either side and above, inside and outside.
-    fn sample_points(circle: &Circle) -> Vec<[f64; 2]> {
+    fn sample_points(circle: &Indenter) -> Vec<[f64; 2]> {
         let c = circle.centre;
         [(0.0, 0.95), (0.4, 1.1), (-1.2, 0.8), (2.5, 1.3), (3.0, 0.6)]
             .iter()
@@ -781,14 +843,11 @@ mod tests {
     fn gap_normal_and_angle_values() {
         // Hand values: R = 2, c = (1, 3); x = (1, 0.5) is 2.5 below the
         // centre: g = 0.5, n = (0, -1), t = (1, 0), θ = 0.
-        let c = Circle {
-            radius: 2.0,
-            centre: [1.0, 3.0],
-        };
+        let c = Indenter::cylinder(2.0, [1.0, 3.0]);
         let x = [1.0, 0.5];
         assert_close(c.gap(x), 0.5, 1e-15, 1.0, "g below centre");
-        assert_eq!(c.normal(x), [0.0, -1.0]);
-        assert_eq!(c.tangent(x), [1.0, 0.0]);
+        assert_eq!(c.normal(x), [0.0, -1.0, 0.0]);
+        assert_eq!(c.tangent(x), [1.0, 0.0, 0.0]);
         assert_eq!(c.arc_angle(x), 0.0);
         // 3-4-5 triangle: x - c = (3, -4): r = 5, g = 3, n = (0.6, -0.8).
         let x = [4.0, -1.0];
@@ -812,10 +871,7 @@ mod tests {
 
     #[test]
     fn gap_derivatives_match_finite_differences() {
-        let circle = Circle {
-            radius: R,
-            centre: [0.2 * R, 0.9 * R],
-        };
+        let circle = Indenter::cylinder(R, [0.2 * R, 0.9 * R]);
         let h = 1e-7 * R;
         for x in sample_points(&circle) {
             let gd = circle.gap_and_derivatives(x);
@@ -839,15 +895,109 @@ mod tests {
         }
     }
 
+    fn shift3(x: [f64; 3], j: usize, h: f64) -> [f64; 3] {
+        let mut y = x;
+        y[j] += h;
+        y
+    }
+
+    /// Points around a sphere of radius R centred at (0.2R, 0.9R, -0.3R),
+    /// inside and outside, off every coordinate plane of the centre.
+    fn sphere_points(sphere: &Indenter) -> Vec<[f64; 3]> {
+        let c = sphere.centre;
+        [(0.0, 0.0, 0.95), (0.4, 0.7, 1.1), (-1.2, 2.0, 0.8), (2.5, -0.4, 1.3), (0.9, 3.5, 0.6)]
+            .iter()
+            .map(|&(th, ph, rr): &(f64, f64, f64)| {
+                let rho = rr * R;
+                [c[0] + rho * th.sin() * ph.cos(), c[1] - rho * th.cos(), c[2] + rho * th.sin() * ph.sin()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_sphere_has_its_gap_normal_and_curvature() {
+        // hand values: R = 2, c = (1, 3, -1); x - c = (2, -4, 4): r = 6,
+        // g = 4, n = (1, -2, 2)/3
+        let s = Indenter::sphere(2.0, [1.0, 3.0, -1.0]);
+        let x = [3.0, -1.0, 3.0];
+        assert_close(s.gap(x), 4.0, 1e-15, 1.0, "g");
+        let n = s.normal(x);
+        for (a, e) in n.iter().zip([1.0 / 3.0, -2.0 / 3.0, 2.0 / 3.0]) {
+            assert_close(*a, e, 1e-15, 1.0, "n");
+        }
+        // the derivatives against central differences (h = 1e-7 R: the
+        // truncation error h^2 |g'''| ~ 1e-14 and the round-off eps R / h ~
+        // 1e-9 of 1/R, so 1e-6 bounds both); the Hessian symmetric and
+        // annihilating n, and its trace 2/r (the sphere's two curvatures)
+        let sphere = Indenter::sphere(R, [0.2 * R, 0.9 * R, -0.3 * R]);
+        let h = 1e-7 * R;
+        for x in sphere_points(&sphere) {
+            let gd = sphere.gap_and_derivatives(x);
+            for j in 0..3 {
+                let dg = fd(|e| sphere.gap(shift3(x, j, e)), 0.0, h);
+                assert_close(gd.dg_dx[j], dg, 1e-6, 1.0, "dg/dx");
+                for i in 0..3 {
+                    let dn = fd(|e| sphere.normal(shift3(x, j, e))[i], 0.0, h);
+                    assert_close(gd.d2g_dx2[i][j], dn, 1e-6, 1.0 / R, "d2g/dx2");
+                    assert_eq!(gd.d2g_dx2[i][j], gd.d2g_dx2[j][i]);
+                }
+            }
+            for i in 0..3 {
+                let hn: f64 = (0..3).map(|j| gd.d2g_dx2[i][j] * gd.dg_dx[j]).sum();
+                assert!(hn.abs() < 1e-12 / R, "H n = {hn}");
+            }
+            let trace = gd.d2g_dx2[0][0] + gd.d2g_dx2[1][1] + gd.d2g_dx2[2][2];
+            assert_close(trace, 2.0 / (gd.g + R), 1e-12, 1.0 / R, "trace");
+        }
+    }
+
+    #[test]
+    fn a_sphere_s_contact_force_and_normal_row_have_their_exact_derivatives() {
+        // frictionless (λ_t = 0): f = λ_n n, ∂f/∂u = λ_n (I - n nᵀ)/r, and
+        // the active normal row's ∂C/∂u = c_n n, against central
+        // differences (bounds as in the gap test, times the force scale)
+        let sphere = Indenter::sphere(R, [0.2 * R, 0.9 * R, -0.3 * R]);
+        let (h, ln) = (1e-7 * R, 0.7 * K * R);
+        for x in sphere_points(&sphere) {
+            let fr = contact_force(&sphere, x, ln, 0.0);
+            for i in 0..3 {
+                assert_eq!(fr.df_dlambda_n[i], sphere.normal(x)[i]);
+                for j in 0..3 {
+                    let d = fd(|e| contact_force(&sphere, shift3(x, j, e), ln, 0.0).f[i], 0.0, h);
+                    assert_close(fr.df_du[i][j], d, 1e-6, ln / R, "df/du");
+                }
+            }
+            // a node 1e-3 R inside the sphere along its normal is active
+            let n = sphere.normal(x);
+            let inside = [0, 1, 2].map(|a| sphere.centre[a] + 0.999 * R * n[a]);
+            let row = normal_ncp(0.0, &sphere.gap_and_derivatives(inside), K);
+            assert!(row.active);
+            for j in 0..3 {
+                let d = fd(|e| normal_ncp(0.0, &sphere.gap_and_derivatives(shift3(inside, j, e)), K).residual, 0.0, h);
+                assert_close(row.d_u[j], d, 1e-6, K, "dC/du");
+            }
+        }
+    }
+
+    #[test]
+    fn a_cylinder_ignores_z_and_its_normal_stays_in_the_plane() {
+        // the 3D cylinder (axis along z) is the plane circle in every slice
+        let cyl = Indenter::cylinder(R, [0.2 * R, 0.9 * R]);
+        for x in sample_points(&cyl) {
+            let plane = cyl.gap_and_derivatives(x);
+            let slice = cyl.gap_and_derivatives([x[0], x[1], 0.37 * R]);
+            assert_eq!(plane, slice);
+            assert_eq!(slice.dg_dx[2], 0.0);
+            assert!(slice.d2g_dx2[2].iter().all(|&v| v == 0.0));
+        }
+    }
+
     #[test]
     fn degenerate_point_at_centre_stays_finite() {
-        let circle = Circle {
-            radius: R,
-            centre: [0.0, 0.5 * R],
-        };
+        let circle = Indenter::cylinder(R, [0.0, 0.5 * R]);
         let gd = circle.gap_and_derivatives(circle.centre);
         assert_eq!(gd.g, -R);
-        assert_eq!(gd.dg_dx, [0.0, -1.0]);
+        assert_eq!(gd.dg_dx, [0.0, -1.0, 0.0]);
         let f = contact_force(&circle, circle.centre, 1.0, 0.5);
         assert!(f.df_du.iter().flatten().all(|v| v.is_finite()));
     }
@@ -855,16 +1005,13 @@ mod tests {
     #[test]
     fn normal_ncp_four_regimes() {
         let c_n = K;
-        let circle = Circle {
-            radius: R,
-            centre: [0.0, R],
-        };
+        let circle = Indenter::cylinder(R, [0.0, R]);
         // Open: g = +1e-5 m, λ = 0 -> C = 0, inactive.
         let open = circle.gap_and_derivatives([0.0, -1e-5]);
         let row = normal_ncp(0.0, &open, c_n);
         assert!(!row.active);
         assert_eq!(row.residual, 0.0);
-        assert_eq!((row.d_lambda_n, row.d_u), (1.0, [0.0, 0.0]));
+        assert_eq!((row.d_lambda_n, row.d_u), (1.0, [0.0, 0.0, 0.0]));
         // Penetrating with λ = 0: g = -1e-5 -> active, C = c_n g = -0.1 N/m.
         let pen = circle.gap_and_derivatives([0.0, 1e-5]);
         let row = normal_ncp(0.0, &pen, c_n);
@@ -897,10 +1044,7 @@ mod tests {
     #[test]
     fn normal_ncp_derivatives_match_finite_differences() {
         let c_n = 3.0 * K;
-        let circle = Circle {
-            radius: R,
-            centre: [0.1 * R, 0.95 * R],
-        };
+        let circle = Indenter::cylinder(R, [0.1 * R, 0.95 * R]);
         let x_ref = [0.3 * R, 0.0];
         // (u, λ): active with penetration, active with tension-free force,
         // inactive open, inactive with tensile λ.
@@ -928,10 +1072,7 @@ mod tests {
 
     #[test]
     fn contact_force_derivatives_match_finite_differences() {
-        let circle = Circle {
-            radius: R,
-            centre: [0.2 * R, 0.9 * R],
-        };
+        let circle = Indenter::cylinder(R, [0.2 * R, 0.9 * R]);
         let (hu, hl) = (1e-7 * R, 1e-7);
         for x in sample_points(&circle) {
             for (ln, lt) in [(2.0, 0.0), (1.5, -0.7), (0.0, 0.4)] {
@@ -962,7 +1103,7 @@ mod tests {
     /// moved by (c - c_old) during the step; node displacement u, increment
     /// du = u - u_old.
     struct FrictionCase {
-        circle: Circle,
+        circle: Indenter,
         c_old: [f64; 2],
         x_ref: [f64; 2],
         u_old: [f64; 2],
@@ -972,10 +1113,7 @@ mod tests {
     impl FrictionCase {
         fn new(mu: f64) -> Self {
             FrictionCase {
-                circle: Circle {
-                    radius: R,
-                    centre: [0.25 * R, 0.96 * R],
-                },
+                circle: Indenter::cylinder(R, [0.25 * R, 0.96 * R]),
                 c_old: [0.3 * R, 0.97 * R],
                 x_ref: [0.3 * R, 0.0],
                 u_old: [1e-6, -1e-5],
@@ -1115,7 +1253,7 @@ mod tests {
         assert_eq!(row.residual, 0.25);
         assert_eq!(
             (row.d_lambda_n, row.d_lambda_t, row.d_u),
-            (0.0, 1.0, [0.0; 2])
+            (0.0, 1.0, [0.0; 3])
         );
         // Frictionless: μ = 0 in contact, stuck or slipping kinematics alike:
         // C_t = λ_t exactly, ∂C/∂λ_t = 1 and nothing else.
@@ -1132,7 +1270,7 @@ mod tests {
             let row = fc.row(u, 1.0, lt);
             assert_eq!(row.state, FrictionState::Slip);
             assert_eq!(row.residual, lt);
-            assert_eq!((row.d_lambda_t, row.d_u), (1.0, [0.0; 2]));
+            assert_eq!((row.d_lambda_t, row.d_u), (1.0, [0.0; 3]));
             assert_eq!(row.d_lambda_n.abs(), 0.0);
         }
     }
@@ -1143,10 +1281,7 @@ mod tests {
         // indenter up with 3 N/m, F_n = +3. Sliding left (V < 0), friction
         // drags the substrate left (λ_t = -1 along t = +x); the indenter
         // feels +1 N/m in x, resisting its motion: F_s = +1.
-        let circle = Circle {
-            radius: R,
-            centre: [0.0, R],
-        };
+        let circle = Indenter::cylinder(R, [0.0, R]);
         let f = contact_force(&circle, [0.0, 0.0], 3.0, -1.0);
         let fi = indenter_force([f.f]);
         assert_close(fi[0], 1.0, 1e-15, 1.0, "F_x");
@@ -1205,7 +1340,7 @@ mod tests {
     }
 
     impl SpringNode {
-        fn system(&self, circle: &Circle, z: [f64; 4]) -> ([f64; 4], [[f64; 4]; 4], FrictionRow) {
+        fn system(&self, circle: &Indenter, z: [f64; 4]) -> ([f64; 4], [[f64; 4]; 4], FrictionRow) {
             let u = [z[0], z[1]];
             let x = [self.x_ref[0] + u[0], self.x_ref[1] + u[1]];
             let du = [u[0] - self.u_old[0], u[1] - self.u_old[1]];
@@ -1234,7 +1369,7 @@ mod tests {
         /// against `exact`, if given.
         fn newton(
             &self,
-            circle: &Circle,
+            circle: &Indenter,
             z0: [f64; 4],
             exact: Option<[f64; 4]>,
         ) -> ([f64; 4], usize, Vec<f64>, FrictionState) {
@@ -1295,10 +1430,7 @@ mod tests {
         // Exact: the node sits on the circle, u_y = c_y - R - X_y = -δ, and
         // k u_y = f_sub,y = -λ_n, so λ_n = -k u_y = k δ = 0.1 N/m; u_x = 0.
         let delta = 1e-5;
-        let circle = Circle {
-            radius: R,
-            centre: [0.0, R - delta],
-        };
+        let circle = Indenter::cylinder(R, [0.0, R - delta]);
         let node = frictionless_node([0.0, 0.0]);
         let exact = [0.0, -delta, K * delta, 0.0];
         let (z, it, errs, _) = node.newton(&circle, [0.0; 4], Some(exact));
@@ -1317,10 +1449,7 @@ mod tests {
         // u* = -g(X) n(X), λ_n* = -k g(X) (g(X) ≈ -8.7e-6 m < 0). From rest
         // (λ_n = 0, so no curvature term) the linearised gap g(X) + n(X)·u is
         // exact along the radius, so ONE Newton step lands on u*.
-        let circle = Circle {
-            radius: R,
-            centre: [0.0, 0.99 * R],
-        };
+        let circle = Indenter::cylinder(R, [0.0, 0.99 * R]);
         let x_ref = [0.05 * R, 0.0];
         let g0 = circle.gap(x_ref);
         assert!(g0 < 0.0);
@@ -1339,7 +1468,7 @@ mod tests {
     /// (k_x, k_y) pressed frictionlessly: the node is on the circle,
     /// x = c + R n(θ), and diag(k) (x - X) = λ_n n. Solved by bisection on
     /// the cross product in θ ∈ (lo, hi); returns (u, λ_n).
-    fn exact_anisotropic(c: &Circle, x_ref: [f64; 2], k: [f64; 2], lo: f64, hi: f64) -> [f64; 3] {
+    fn exact_anisotropic(c: &Indenter, x_ref: [f64; 2], k: [f64; 2], lo: f64, hi: f64) -> [f64; 3] {
         let at = |th: f64| {
             let n = [th.sin(), -th.cos()];
             let x = [c.centre[0] + c.radius * n[0], c.centre[1] + c.radius * n[1]];
@@ -1368,10 +1497,7 @@ mod tests {
         // bottom 0.05 R below the surface, centre at x = 0. Reference by
         // bisection (θ ∈ (0.05, 0.6) rad; the undeformed node is at
         // θ ≈ 0.306).
-        let circle = Circle {
-            radius: R,
-            centre: [0.0, 0.95 * R],
-        };
+        let circle = Indenter::cylinder(R, [0.0, 0.95 * R]);
         let x_ref = [0.3 * R, 0.0];
         let mut node = frictionless_node(x_ref);
         node.k = [4.0 * K, K];
@@ -1395,10 +1521,7 @@ mod tests {
     #[test]
     fn newton_single_node_out_of_reach_releases() {
         // Circle bottom 1e-4 m above the node: no contact, u = 0, λ = 0.
-        let circle = Circle {
-            radius: R,
-            centre: [0.0, R + 1e-4],
-        };
+        let circle = Indenter::cylinder(R, [0.0, R + 1e-4]);
         let node = frictionless_node([0.0, 0.0]);
         let (z, it, _, _) = node.newton(&circle, [0.0; 4], None);
         assert_eq!((z, it), ([0.0; 4], 0));
@@ -1459,10 +1582,7 @@ mod tests {
         let mut out = [[0.0; 4]; 3];
         // 1. Indent by δ: exact u = (0, -δ), λ_n = k δ, λ_t = 0; the
         //    relative motion is purely normal, so the node sticks.
-        let mut circle = Circle {
-            radius: R,
-            centre: [0.0, R - delta],
-        };
+        let mut circle = Indenter::cylinder(R, [0.0, R - delta]);
         let exact = [0.0, -delta, K * delta, 0.0];
         let (z, it, errs, st) = node.newton(&circle, [0.0; 4], Some(exact));
         assert!(it <= 5, "indent: {it} iterations {errs:?}");
@@ -1477,7 +1597,7 @@ mod tests {
         //    λ_n = k δ, λ_t = k dir a, |λ_t| = μ λ_n / 2.
         let a = 0.5 * mu * delta;
         node.u_old = [z[0], z[1]];
-        node.c_old = circle.centre;
+        node.c_old = [circle.centre[0], circle.centre[1]];
         circle.centre[0] += dir * a;
         let exact = [dir * a, -delta, K * delta, K * dir * a];
         let (z, it, errs, st) = node.newton(&circle, z, Some(exact));
@@ -1492,9 +1612,9 @@ mod tests {
         //    points along the motion, λ_t = dir μ λ_n; the node trails on the
         //    far side (θ of sign -dir). Exact solution by bisection.
         node.u_old = [z[0], z[1]];
-        node.c_old = circle.centre;
+        node.c_old = [circle.centre[0], circle.centre[1]];
         circle.centre[0] += dir * 4.0 * mu * delta;
-        let exact = exact_slip(circle.centre, mu, dir);
+        let exact = exact_slip([circle.centre[0], circle.centre[1]], mu, dir);
         let (z, it, errs, st) = node.newton(&circle, z, Some(exact));
         assert!(it <= 6, "slip: {it} iterations {errs:?}");
         assert_eq!(st, FrictionState::Slip);
@@ -1666,7 +1786,7 @@ mod tests {
 
     /// The spring node of `indent_stick_slip` under elastic stick: Newton on
     /// [u_x, u_y, λ_n, λ_t] with the elastic row; returns the solution.
-    fn spring_elastic(circle: &Circle, z0: [f64; 4], u_old: [f64; 2], c_old: [f64; 2], g_old: f64, g_crit: f64, p: &FrictionParams) -> [f64; 4] {
+    fn spring_elastic(circle: &Indenter, z0: [f64; 4], u_old: [f64; 2], c_old: [f64; 2], g_old: f64, g_crit: f64, p: &FrictionParams) -> [f64; 4] {
         let mut z = z0;
         for _ in 0..40 {
             let u = [z[0], z[1]];
@@ -1710,11 +1830,11 @@ mod tests {
         let p = FrictionParams { mu, c_n: K, c_t: K };
         let a = 0.5 * mu * delta;
         for g_crit in [1e-8, 1e-9, 1e-10] {
-            let mut circle = Circle { radius: R, centre: [0.0, R - delta] };
+            let mut circle = Indenter::cylinder(R, [0.0, R - delta]);
             let z = spring_elastic(&circle, [0.0; 4], [0.0; 2], [0.0, R], 0.0, g_crit, &p);
             assert_close(z[2], K * delta, 1e-10, K * R, "indent lambda_n");
             assert!(z[3].abs() < 1e-12 * K * R);
-            let (u_old, c_old) = ([z[0], z[1]], circle.centre);
+            let (u_old, c_old) = ([z[0], z[1]], [circle.centre[0], circle.centre[1]]);
             let g_old = elastic_slip_of(z[2], z[3], mu, g_crit);
             circle.centre[0] += a;
             let z = spring_elastic(&circle, z, u_old, c_old, g_old, g_crit, &p);
@@ -1725,11 +1845,11 @@ mod tests {
             assert_close(z[3], K * z[0], 1e-4, 1e-12, "lambda_t = k u_x");
             let g = elastic_slip_of(z[2], z[3], mu, g_crit);
             assert!(g < 0.0 && g.abs() < g_crit, "sticking: {g:e}");
-            let (u_old, c_old) = ([z[0], z[1]], circle.centre);
+            let (u_old, c_old) = ([z[0], z[1]], [circle.centre[0], circle.centre[1]]);
             circle.centre[0] += 4.0 * mu * delta;
             let z = spring_elastic(&circle, z, u_old, c_old, g, g_crit, &p);
             assert_close(z[3], mu * z[2], 1e-12, K * R, "gross slip |lambda_t| = mu lambda_n");
-            let exact = exact_slip(circle.centre, mu, 1.0);
+            let exact = exact_slip([circle.centre[0], circle.centre[1]], mu, 1.0);
             // the slip solution does not depend on γ_crit once it slips
             for i in 0..4 {
                 let s = if i < 2 { R } else { K * R };
