@@ -169,16 +169,15 @@ fn pressure_nodes(scene: &Scene, mesh: &Mesh, sealed: &[bool]) -> Vec<bool> {
         .collect()
 }
 
-/// The top-surface nodes the indenter can reach (its contact window): only
-/// they carry contact multipliers.
+/// The top-surface nodes the indenter can reach (its contact window, in x
+/// and in 3D in z): only they carry contact multipliers.
 fn contact_nodes(scene: &Scene, mesh: &Mesh) -> Vec<bool> {
     let [_, nj, _] = mesh.node_grid();
+    let inside = |v: f64, w: [f64; 2]| v >= w[0] && v <= w[1];
     (0..mesh.n_nodes())
         .map(|n| {
-            let [i, j, _] = mesh.node_ijk(n);
-            scene.indenter.as_ref().is_some_and(|ind| {
-                j == nj - 1 && mesh.xn[i] >= ind.window[0] && mesh.xn[i] <= ind.window[1]
-            })
+            let [i, j, k] = mesh.node_ijk(n);
+            scene.indenter.as_ref().is_some_and(|ind| j == nj - 1 && inside(mesh.xn[i], ind.window) && ind.window_z.is_none_or(|w| inside(mesh.zn[k], w)))
         })
         .collect()
 }
@@ -357,11 +356,18 @@ impl DofMap {
         self.contact_dof.iter().enumerate().filter(move |&(_, &g)| g != NONE && owned.contains(&(g as usize))).map(|(n, _)| n)
     }
 
-    /// A contact node's unknowns [u_x, u_y, λ_n, λ_t], in the order of its
-    /// Jacobian block (`assembly::layout::ContactBlock::Node`); NONE where
-    /// eliminated (u_x on a roller) or absent (λ_t without friction).
+    /// A contact node's unknowns, in the order of its Jacobian block
+    /// (`assembly::layout::ContactBlock::Node`): the displacement, then the
+    /// multipliers from slot `dim` on: [u_x, u_y, λ_n, λ_t] in 2D,
+    /// [u_x, u_y, u_z, λ_n] in 3D (frictionless); NONE where eliminated
+    /// (u_x on a roller) or absent (λ_t without friction).
     pub fn contact_unknowns(&self, n: usize) -> [i32; 4] {
-        [self.node_dofs[n][0], self.node_dofs[n][1], self.contact_dof[n], self.contact_dof_t[n]]
+        let d = &self.node_dofs[n];
+        if self.dim == 3 {
+            [d[0], d[1], d[2], self.contact_dof[n]]
+        } else {
+            [d[0], d[1], self.contact_dof[n], self.contact_dof_t[n]]
+        }
     }
 
     /// This rank's owned contact multipliers.

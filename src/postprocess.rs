@@ -16,16 +16,20 @@ use crate::physics::poroelastic;
 /// nodes' x (infinite when none is active).
 #[derive(Debug, Clone, Copy)]
 pub struct ContactShare {
-    /// [force_x, force_y, active nodes, sticking nodes]: summed over the ranks.
-    pub sums: [f64; 4],
+    /// [force_x, force_y, active nodes, sticking nodes, force_z, the
+    /// active nodes' surface weight (their area in 3D)]: summed over the
+    /// ranks.
+    pub sums: [f64; 6],
     /// Smallest and largest x of an active node: min and max over the ranks.
     pub x_min: f64,
     pub x_max: f64,
+    /// Largest |z| of an active node (3D; the sphere is centred on z = 0).
+    pub z_max: f64,
 }
 
 /// Values per node of the contact profile, in the order of
 /// [`Discretization::contact_profile_share`]'s rows.
-pub const PROFILE_VALUES: usize = 11;
+pub const PROFILE_VALUES: usize = 14;
 
 impl Discretization {
     /// The smallest and largest pore pressure at this rank's elements' nodes
@@ -95,28 +99,32 @@ impl Discretization {
     /// The sums and extremes over this rank's contact nodes (`states` from
     /// [`Discretization::contact_states`]).
     pub fn contact_share(&self, states: &[ContactState]) -> ContactShare {
-        let mut sums = [0.0; 4];
-        let (mut x_min, mut x_max) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut sums = [0.0; 6];
+        let (mut x_min, mut x_max, mut z_max) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
         for s in states {
             sums[0] += s.force[0];
             sums[1] += s.force[1];
+            sums[4] += s.force[2];
             if s.stick {
                 sums[3] += 1.0;
             }
             if s.active {
                 sums[2] += 1.0;
+                sums[5] += s.weight;
                 x_min = x_min.min(s.x[0]);
                 x_max = x_max.max(s.x[0]);
+                z_max = z_max.max(s.x[2].abs());
             }
         }
-        ContactShare { sums, x_min, x_max }
+        ContactShare { sums, x_min, x_max, z_max }
     }
 
     /// The contact profile as a table of [`PROFILE_VALUES`] per contact node
     /// of the whole surface, in order along it: this rank's nodes filled
     /// (x, y, lambda_n, contact pressure, gap, active, shear traction,
-    /// stick, reference x, contact force x and y), the others 0, so that the
-    /// sum over the ranks is the table.
+    /// stick, reference x, contact force x and y, then z, reference z and
+    /// force z, 0 in 2D), the others 0, so that the sum over the ranks is
+    /// the table.
     pub fn contact_profile_share(&self, states: &[ContactState]) -> Vec<f64> {
         let all: Vec<usize> = self.dofs.contact_dof.iter().enumerate().filter(|(_, &g)| g >= 0).map(|(n, _)| n).collect();
         let mut table = vec![0.0; all.len() * PROFILE_VALUES];
@@ -134,6 +142,9 @@ impl Discretization {
                 cn.x_ref[0],
                 s.force[0],
                 s.force[1],
+                s.x[2],
+                cn.x_ref[2],
+                s.force[2],
             ]);
         }
         table

@@ -115,7 +115,10 @@ fn apply_defaults(scene: &Scene, options: &ProgramOptions, applied: &mut Vec<(St
         // absolute: nodal forces to 1e-9 of G R (N/m), above the round-off
         // floor (~1e-12 of the contact force at the paper's resolution,
         // which a hold step that barely changes the state starts close to)
-        let atol = 1e-9 * scene.material.shear_modulus() * ind.radius;
+        // (in 3D nodal forces are N: 1e-9 of G R², the same fraction of
+        // the contact's force scale)
+        let length = if scene.mesh.dim() == 3 { ind.radius * ind.radius } else { ind.radius };
+        let atol = 1e-9 * scene.material.shear_modulus() * length;
         default("-snes_atol", &format!("{atol:e}"))?;
         default("-snes_stol", "1e-14")?;
         default("-snes_max_it", "40")?;

@@ -4,7 +4,10 @@
 //! along z), so it must reproduce the 2D run on the matching mesh to the
 //! direct solve's round-off; any larger difference is a defect of the 3D
 //! code (its kernels, numbering, boundary conditions, loads or measures).
-//! Also 1 rank against 2 in 3D, and the refusals of what 3D cannot do yet.
+//! The contact: a cylinder on a slab against the plane indentation, the
+//! sphere's Jacobian against finite differences, and a sphere on 1 and 2
+//! ranks. Also 1 rank against 2 without contact, and the refusals of what
+//! 3D cannot do yet.
 
 mod common;
 use common::*;
@@ -254,7 +257,145 @@ fn what_3d_cannot_do_yet_and_bad_3d_input_are_refused() {
         ),
         "boundary.back.solid",
     );
-    // an indenter (the sphere's contact is not there yet)
-    let indent = extruded(&config("indent.toml"), 0.01);
-    refused("indenter_in_3d", &indent, "indenter");
+    // friction and a sealed contact in 3D (the sphere's friction needs two
+    // tangential multipliers), and a sphere in plane strain
+    let indent = extruded(&config("indent_elastic.toml"), 0.01);
+    refused("friction_in_3d", &indent.replace("radius = 0.03", "radius = 0.03\nfriction = 0.1"), "indenter.friction");
+    refused("sphere_in_2d", &config("indent_elastic.toml").replace("radius = 0.03", "radius = 0.03\nshape = \"sphere\""), "indenter.shape");
+}
+
+/// The small poroelastic indentation of tests/contact.rs (configs/
+/// indent_elastic.toml made poroelastic, on `small_indent_mesh`: 2 mm
+/// elements under the contact), two indentation steps and a hold step.
+fn small_poroelastic_indent() -> String {
+    let s = config("indent_elastic.toml");
+    let s = edit(&s, "model = \"elastic\"", "model = \"poroelastic\"\npermeability = 9.9e-9\nfluid_viscosity = 1.0e3");
+    let s = s.replace("solid = \"free\"", "solid = \"free\"\nfluid = \"drained\"").replace("solid = \"fixed\"", "solid = \"fixed\"\nfluid = \"impermeable\"");
+    let s = small_indent_mesh(&s);
+    let s = edit(&s, "steps = 6", "steps = 2");
+    format!("{s}\n[[time.stage]]\nuntil = 10.0\nsteps = 1\n")
+}
+
+#[test]
+fn a_cylinder_on_a_3d_slab_is_the_plane_indentation() {
+    // The slab one element (2 mm) deep between rollers, pressed by the
+    // cylinder (axis along z): every z-slice is the plane problem, so F_n
+    // per unit depth, the half-widths and the pressures are the 2D run's
+    // to Newton's tolerance. In 3D the contact rows carry forces in N and
+    // Newton's atol is 1e-9 G R² (src/solver.rs), so per unit depth the
+    // bound is NEWTON_BOUND x 1e-9 G R² / depth (15 times the plane's)
+    let depth = 2.0e-3;
+    let plane = small_poroelastic_indent();
+    let flat = history(&run_scene("cyl_2d", &plane, 1, &[]));
+    let slab = history(&run_scene("cyl_3d", &extruded(&plane, depth), 1, &[]));
+    let atol = 1e-9 * GEL_SHEAR_MODULUS * INDENTER_RADIUS * INDENTER_RADIUS / depth;
+    let per_depth: Vec<Row> = slab.iter().map(|r| {
+        let mut r = r.clone();
+        r.insert("F_n".into(), r["F_n"] / depth);
+        r
+    }).collect();
+    let columns: Vec<(&str, f64)> = ["F_n", "a_left", "a_right", "p_max", "p_min"]
+        .iter()
+        .map(|&c| (c, newton_tolerance(c, atol, GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING)))
+        .collect();
+    assert_histories_agree("cylinder: 3D slab against 2D", &per_depth, &flat, &columns);
+    // across z the slab has 2 order + 1 = 3 rows of surface nodes per
+    // plane node: the contact set is the plane's in each
+    for (a, b) in slab.iter().zip(&flat) {
+        assert_eq!(a["n_contact"], 3.0 * b["n_contact"], "step {}", a["step"]);
+        assert!(a["F_z"].abs() <= NEWTON_BOUND * atol * depth, "F_z = {}", a["F_z"]);
+    }
+}
+
+/// A sphere (R = 30 mm) 1 mm into a poroelastic quarter block (x, z >= 0,
+/// rollers and impermeable on the symmetry planes), on a coarse mesh:
+/// 2 mm elements in a 10 mm fine box, growing by 2 to 40 mm.
+fn small_sphere(x_max: f64) -> String {
+    format!(
+        r#"title = "sphere on a quarter block"
+[material]
+model = "poroelastic"
+shear_modulus = 27.9e3
+poisson_ratio = 0.28
+permeability = 9.9e-9
+fluid_viscosity = 1.0e3
+[mesh]
+x = [0.0, {x_max}]
+y = [-0.04, 0.0]
+z = [0.0, 0.04]
+elements = "Q2Q1"
+fine_x = [0.0, 0.01]
+fine_y = [-0.004, 0.0]
+fine_z = [0.0, 0.01]
+h_min = 2.0e-3
+growth = 2.0
+[boundary.left]
+solid = "roller"
+fluid = "impermeable"
+[boundary.right]
+solid = "free"
+fluid = "drained"
+[boundary.back]
+solid = "roller"
+fluid = "impermeable"
+[boundary.front]
+solid = "free"
+fluid = "drained"
+[boundary.bottom]
+solid = "fixed"
+fluid = "impermeable"
+[boundary.top]
+solid = "free"
+fluid = "drained"
+[indenter]
+shape = "sphere"
+radius = 0.03
+depth = [[0.0, 0.0], [0.1, 1.0e-3], [1.0e6, 1.0e-3]]
+[[time.stage]]
+until = 0.1
+steps = 2
+[[time.stage]]
+until = 10.0
+steps = 1
+[output]
+every = 0
+"#
+    )
+}
+
+#[test]
+fn the_sphere_s_jacobian_matches_finite_differences() {
+    // the contact rows of the sphere (its 3D normal and curvature) and the
+    // hexahedra's coupling, against PETSc's finite differences at every
+    // Newton iterate; the plane test's bound (tests/contact.rs: measured
+    // 5e-10 to 4e-9 there, an error in a contact derivative gives 1e-4)
+    // on a still smaller block (3 mm elements, 20 mm across; PETSc's
+    // finite differences cost one residual per unknown per iterate) and
+    // the two steps of the indentation
+    let tiny = small_sphere(0.02)
+        .replace("y = [-0.04, 0.0]", "y = [-0.02, 0.0]")
+        .replace("z = [0.0, 0.04]", "z = [0.0, 0.02]")
+        .replace("h_min = 2.0e-3", "h_min = 3.0e-3")
+        .replace("fine_x = [0.0, 0.01]", "fine_x = [0.0, 0.009]")
+        .replace("fine_z = [0.0, 0.01]", "fine_z = [0.0, 0.009]")
+        .replace("fine_y = [-0.004, 0.0]", "fine_y = [-0.003, 0.0]")
+        .replace("steps = 2\n[[time.stage]]\nuntil = 10.0\nsteps = 1", "steps = 2");
+    let (ratios, text) = fd_jacobian_check("sphere_jac", &tiny);
+    assert!(ratios.len() >= 4, "expected several Newton iterates: {text}");
+    for r in ratios {
+        assert!(r < 1e-6, "||J - Jfd||/||J|| = {r}");
+    }
+}
+
+#[test]
+fn a_sphere_gives_the_same_answer_on_one_and_two_ranks() {
+    // the two ranks split the block across x, through the contact; the
+    // same run to Newton's tolerance (3D: atol = 1e-9 G R², in N)
+    let scene = small_sphere(0.08);
+    let one = history(&run_scene("sphere_1", &scene, 1, &[]));
+    let two = history(&run_scene("sphere_2", &scene, 2, &[]));
+    let atol = 1e-9 * GEL_SHEAR_MODULUS * INDENTER_RADIUS * INDENTER_RADIUS;
+    assert_same_contact_run("sphere: 2 ranks", &one, &two, &["F_n", "p_max"], atol, GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
+    let end = one.last().unwrap();
+    assert!(end["F_n"] > 0.0 && end["n_contact"] > 0.0, "{end:?}");
 }

@@ -72,8 +72,60 @@ impl Hertz {
     }
 }
 
+/// Hertz contact of a rigid sphere of radius `R` pressed to a depth `h`
+/// into an elastic half space (Johnson 1985, §4.2): with the contact
+/// modulus `E* = 2 G / (1 - nu)` of a rigid indenter,
+///
+/// ```text
+/// a = sqrt(R h),   F = (4/3) E* sqrt(R) h^(3/2) = 4 E* a^3 / (3 R),
+/// p(r) = (3 F / (2 π a²)) sqrt(1 - r²/a²)
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HertzSphere {
+    /// Sphere radius `R` (m).
+    pub radius: f64,
+    /// Shear modulus `G` of the half space (Pa).
+    pub shear_modulus: f64,
+    /// Poisson ratio `nu` of the half space.
+    pub poisson: f64,
+}
+
+impl HertzSphere {
+    /// `E* = 2 G / (1 - nu)` (Pa).
+    pub fn contact_modulus(&self) -> f64 {
+        2.0 * self.shear_modulus / (1.0 - self.poisson)
+    }
+
+    /// The force (N) on the whole sphere at depth `h >= 0` (m).
+    pub fn force(&self, depth: f64) -> f64 {
+        4.0 / 3.0 * self.contact_modulus() * self.radius.sqrt() * depth.powf(1.5)
+    }
+
+    /// The contact radius `a = sqrt(R h)` (m) at depth `h`.
+    pub fn contact_radius(&self, depth: f64) -> f64 {
+        (self.radius * depth).sqrt()
+    }
+
+    /// The contact radius (m) under force `F >= 0` (N): `a³ = 3 F R / (4 E*)`.
+    pub fn contact_radius_for_force(&self, force: f64) -> f64 {
+        (3.0 * force * self.radius / (4.0 * self.contact_modulus())).cbrt()
+    }
+}
+
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_sphere_s_force_and_contact_radius_agree() {
+        // F(h) and a(F) are the same law: a(F(h)) = sqrt(R h), and the
+        // mean pressure F/(π a²) is 2/3 of the peak 3F/(2πa²)
+        let s = HertzSphere { radius: 0.03, shear_modulus: 27.9e3, poisson: 0.28 };
+        for h in [1e-4, 1e-3, 3e-3] {
+            let a = s.contact_radius_for_force(s.force(h));
+            assert!((a - s.contact_radius(h)).abs() < 1e-14 * a);
+        }
+        assert!((s.contact_modulus() - 77500.0).abs() < 1e-9);
+    }
     use super::*;
     use crate::analytic::test_util::{assert_close, simpson};
 

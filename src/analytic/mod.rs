@@ -36,7 +36,7 @@
 //!   (they lie in `((n - 1) pi, (n - 1/2) pi)`), and its Mandel consolidation coefficient
 //!   `2 kappa G (1 - nu)(nu_u - nu) / (alpha^2 (1 - 2 nu)(1 - nu_u))` lacks a factor
 //!   `(1 - 2 nu)` in the denominator.
-//! * [`Hertz`]: K.L. Johnson, *Contact Mechanics* (1985), ch. 4, pp. 99–104
+//! * [`Hertz`], [`HertzSphere`]: K.L. Johnson, *Contact Mechanics* (1985), ch. 4, pp. 99–104 (the cylinder; the sphere §4.2)
 //!   (two-dimensional contact of cylinders, `a^2 = 4 F R / (pi E*)`, `p0 = 2 F / (pi a)`)
 //!   with a rigid indenter, `E* = 2 G / (1 - nu)`; equivalently eqs. (8)–(10) of the
 //!   reference paper, `p / G = (a^2 / R^2 - sin^2 theta)^(1/2) / (1 - nu)` at
@@ -58,7 +58,7 @@ mod modes;
 mod terzaghi;
 
 pub use cheng::{LineLoad, MovingLineLoads};
-pub use hertz::Hertz;
+pub use hertz::{Hertz, HertzSphere};
 pub use mandel::{mandel_roots, Mandel};
 pub use modes::Decay;
 pub use terzaghi::Terzaghi;

@@ -12,7 +12,8 @@ use crate::physics::contact;
 /// The state of one contact node at a solution.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactState {
-    pub x: [f64; 2],
+    /// The current position (z = 0 in 2D).
+    pub x: [f64; 3],
     pub lambda: f64,
     /// Tangential multiplier (0 when frictionless), N/m.
     pub lambda_t: f64,
@@ -20,8 +21,8 @@ pub struct ContactState {
     pub active: bool,
     /// Sticking (true) or slipping/open, for frictional contact.
     pub stick: bool,
-    /// The contact force on the substrate, N/m.
-    pub force: [f64; 2],
+    /// The contact force on the substrate, N/m (N in 3D).
+    pub force: [f64; 3],
     pub weight: f64,
 }
 
@@ -40,21 +41,40 @@ impl Discretization {
         let circle = self.circle_at(t, u).unwrap();
         let cn = &self.contact[k];
         let val = |v: &[f64], i: u32| if i == u32::MAX || v.is_empty() { 0.0 } else { v[i as usize] };
-        let x = [cn.x_ref[0] + val(u, cn.gather[0]), cn.x_ref[1] + val(u, cn.gather[1])];
-        let (lambda, lambda_t) = (val(u, cn.gather[2]), val(u, cn.gather[3]));
+        // the block's slots: the displacement's `dim`, then λ_n (and in 2D
+        // λ_t): [u_x, u_y, λ_n, λ_t] or [u_x, u_y, u_z, λ_n]
+        let dim = self.mesh.dim;
+        let mut x = cn.x_ref;
+        for (xa, &at) in x.iter_mut().zip(&cn.gather).take(dim) {
+            *xa += val(u, at);
+        }
+        let (lambda, lambda_t) = (val(u, cn.gather[dim]), if dim == 2 { val(u, cn.gather[3]) } else { 0.0 });
         let gd = circle.gap_and_derivatives(x);
         let ncp = contact::normal_ncp(lambda, &gd, ind.complementarity);
         let fr = contact::contact_force(&circle, x, lambda, lambda_t);
-        let mut res = [-fr.f[0], -fr.f[1], ncp.residual, 0.0];
-        let force = [fr.f[0], fr.f[1]];
-        let mut jac = [
-            -fr.df_du[0][0], -fr.df_du[0][1], -fr.df_dlambda_n[0], -fr.df_dlambda_t[0],
-            -fr.df_du[1][0], -fr.df_du[1][1], -fr.df_dlambda_n[1], -fr.df_dlambda_t[1],
-            ncp.d_u[0], ncp.d_u[1], ncp.d_lambda_n, 0.0,
-            0.0, 0.0, 0.0, 1.0,
-        ];
+        let (mut res, mut jac) = ([0.0; 4], [0.0; 16]);
+        for r in 0..dim {
+            // R_u -= f_sub
+            res[r] = -fr.f[r];
+            for c in 0..dim {
+                jac[r * 4 + c] = -fr.df_du[r][c];
+            }
+            jac[r * 4 + dim] = -fr.df_dlambda_n[r];
+            if dim == 2 {
+                jac[r * 4 + 3] = -fr.df_dlambda_t[r];
+            }
+            jac[dim * 4 + r] = ncp.d_u[r];
+        }
+        res[dim] = ncp.residual;
+        jac[dim * 4 + dim] = ncp.d_lambda_n;
+        if dim == 2 {
+            // λ_t's row: the identity until friction replaces it
+            jac[15] = 1.0;
+        }
+        let force = fr.f;
         let mut stick = false;
-        if cn.dofs[3] != NONE {
+        // friction: plane strain's λ_t in slot 3 (a 3D scene is frictionless)
+        if dim == 2 && cn.dofs[3] != NONE {
             let params = contact::FrictionParams { mu: ind.friction, c_n: ind.complementarity, c_t: ind.complementarity_tangential };
             let f = match self.frame {
                 Frame::Lab => {

@@ -79,10 +79,12 @@ pub struct Discretization {
 #[derive(Debug, Clone)]
 pub struct ContactNode {
     pub node: usize,
-    /// Reference position X (the current one is X + u).
-    pub x_ref: [f64; 2],
-    /// Global [u_x, u_y, lambda_n, lambda_t] (u_x may be eliminated,
-    /// lambda_t is NONE for a frictionless interface).
+    /// Reference position X (the current one is X + u; z = 0 in 2D).
+    pub x_ref: [f64; 3],
+    /// Global unknowns of the node's block (`DofMap::contact_unknowns`):
+    /// [u_x, u_y, lambda_n, lambda_t] in 2D, [u_x, u_y, u_z, lambda_n] in
+    /// 3D (a component may be eliminated, lambda_t is NONE for a
+    /// frictionless interface).
     pub dofs: [i32; 4],
     /// Positions of `dofs` in the gathered array.
     pub gather: [u32; 4],
@@ -119,7 +121,7 @@ impl Discretization {
         let (elem_p_split, n_owned_pressure) =
             pressure_split(&dofs, &elem_dofs, with_pressure, re.dim * re.n_u, n_loc);
         let contact = contact_nodes(&mesh, &dofs, &gathered);
-        let layout = CooLayout::new(dofs.elements.1 - dofs.elements.0, n_loc, &contact, depth_unknown.map(|(g, _)| g));
+        let layout = CooLayout::new(dofs.elements.1 - dofs.elements.0, n_loc, &contact, depth_unknown.map(|(g, _)| g), mesh.dim);
         Discretization {
             layout,
             contact,
@@ -166,8 +168,8 @@ impl Discretization {
         }
     }
 
-    /// ∫ N_i dΓ along the top surface for each node column i.
-    pub fn surface_weights(&self) -> Vec<f64> {
+    /// ∫ N_i dΓ over the top surface of each top node.
+    pub fn surface_weights(&self) -> SurfaceWeights {
         surface_weights(&self.mesh)
     }
 
@@ -182,14 +184,11 @@ impl Discretization {
     pub fn circle_at(&self, t: f64, u: &[f64]) -> Option<Indenter> {
         let top = self.scene.mesh.y[1];
         self.scene.indenter.as_ref().map(|ind| {
-            Indenter::cylinder(
-                ind.radius,
-                match self.frame {
-                    Frame::Lab => ind.centre_at(t, top, self.indenter_depth(u).unwrap_or(ind.depth.value(t))),
-                    // fixed in its own frame, at the mesh position it starts from
-                    Frame::Comoving { depth, .. } => [ind.x0, top + ind.radius - self.indenter_depth(u).unwrap_or(depth)],
-                },
-            )
+            ind.geometry(match self.frame {
+                Frame::Lab => ind.centre_at(t, top, self.indenter_depth(u).unwrap_or(ind.depth.value(t))),
+                // fixed in its own frame, at the mesh position it starts from
+                Frame::Comoving { depth, .. } => [ind.x0, top + ind.radius - self.indenter_depth(u).unwrap_or(depth)],
+            })
         })
     }
 
@@ -200,18 +199,40 @@ impl Discretization {
     }
 }
 
-/// ∫ N_i dΓ along the top surface for each node column i (the consistent
-/// nodal weights: a nodal force λ_i is a pressure λ_i / w_i).
-fn surface_weights(mesh: &Mesh) -> Vec<f64> {
-    let o = mesh.order;
-    let mut weights = vec![0.0; mesh.xn.len()];
-    for i in 0..mesh.nx {
-        let w = poroelastic::edge_load_weights(o, mesh.xe[i + 1] - mesh.xe[i]);
-        for (k, wk) in w.iter().enumerate() {
-            weights[o * i + k] += wk;
+/// ∫ N_i dΓ of the top surface's nodes (the consistent nodal weights: a
+/// nodal force λ_i is a pressure λ_i / w_i): per node column along x, and
+/// in 3D per node row along z, whose products are a node's weight (the
+/// surface's shape functions are products).
+pub struct SurfaceWeights {
+    pub along_x: Vec<f64>,
+    /// [1] in 2D: plane strain's unit depth.
+    pub along_z: Vec<f64>,
+}
+
+impl SurfaceWeights {
+    /// The weight of top node n (m in 2D, m² in 3D).
+    pub fn of(&self, mesh: &Mesh, n: usize) -> f64 {
+        let [i, _, k] = mesh.node_ijk(n);
+        if mesh.dim == 3 {
+            self.along_x[i] * self.along_z[k]
+        } else {
+            self.along_x[i]
         }
     }
-    weights
+}
+
+fn surface_weights(mesh: &Mesh) -> SurfaceWeights {
+    let o = mesh.order;
+    let along = |edges: &[f64], nodes: usize| {
+        let mut weights = vec![0.0; nodes];
+        for (i, w) in edges.windows(2).enumerate() {
+            for (k, wk) in poroelastic::edge_load_weights(o, w[1] - w[0]).iter().enumerate() {
+                weights[o * i + k] += wk;
+            }
+        }
+        weights
+    };
+    SurfaceWeights { along_x: along(&mesh.xe, mesh.xn.len()), along_z: if mesh.dim == 3 { along(&mesh.ze, mesh.zn.len()) } else { vec![1.0] } }
 }
 
 /// Each owned element's global dofs (displacement node by node, then the
@@ -307,9 +328,8 @@ fn contact_nodes(mesh: &Mesh, dofs: &DofMap, gathered: &[i32]) -> Vec<ContactNod
     let [_, nj, _] = mesh.node_grid();
     let weights = surface_weights(mesh);
     for n in dofs.contact_nodes_of(dofs.rank) {
-        let [i, j, _] = mesh.node_ijk(n);
+        let [_, j, _] = mesh.node_ijk(n);
         debug_assert_eq!(j, nj - 1);
-        let [x, y, _] = mesh.node_coords(n);
         let d = dofs.contact_unknowns(n);
         let pos = |g: i32| gather_position(gathered, g);
         let drain = (dofs.drain_dof[n] != NONE).then(|| {
@@ -318,10 +338,10 @@ fn contact_nodes(mesh: &Mesh, dofs: &DofMap, gathered: &[i32]) -> Vec<ContactNod
         });
         contact.push(ContactNode {
             node: n,
-            x_ref: [x, y],
+            x_ref: mesh.node_coords(n),
             dofs: d,
             gather: [pos(d[0]), pos(d[1]), pos(d[2]), pos(d[3])],
-            weight: weights[i],
+            weight: weights.of(mesh, n),
             drain,
         });
     }

@@ -37,16 +37,19 @@ use super::{ContactNode, Discretization};
 use crate::condensation::SchurLayout;
 use crate::dofs::NONE;
 
-/// Entries of a contact node's own block (row-major over [u_x, u_y, λ_n, λ_t]).
+/// Entries of a contact node's own block (row-major over its four slots,
+/// `ContactNode::dofs`: [u_x, u_y, λ_n, λ_t] in 2D, [u_x, u_y, u_z, λ_n]
+/// in 3D).
 pub const NODE_BLOCK: usize = 16;
 
 /// The contact-free bulk's values in a node's own block: nothing on the
-/// displacement rows, the identity on the multiplier rows (a node out of
-/// contact, λ = 0).
-pub fn node_block_bulk() -> [f64; NODE_BLOCK] {
+/// displacement rows, the identity on the multiplier rows, the slots from
+/// `first_multiplier` (the dimension) on (a node out of contact, λ = 0).
+pub fn node_block_bulk(first_multiplier: usize) -> [f64; NODE_BLOCK] {
     let mut t = [0.0; NODE_BLOCK];
-    t[2 * 4 + 2] = 1.0;
-    t[3 * 4 + 3] = 1.0;
+    for i in first_multiplier..4 {
+        t[i * 4 + i] = 1.0;
+    }
     t
 }
 
@@ -91,6 +94,8 @@ pub struct ElementSpan {
 /// The blocks of this rank's entries, in their order (see the module doc).
 #[derive(Debug, Clone)]
 pub struct CooLayout {
+    /// The node blocks' first multiplier slot: the dimension.
+    first_multiplier: usize,
     n_loc: usize,
     n_elements: usize,
     contact: Vec<ContactSpan>,
@@ -101,7 +106,7 @@ pub struct CooLayout {
 impl CooLayout {
     /// The layout of `n_elements` elements of `n_loc` local dofs, then of
     /// the contact nodes `contact`, with a depth unknown under force control.
-    pub fn new(n_elements: usize, n_loc: usize, contact: &[ContactNode], depth: Option<i32>) -> CooLayout {
+    pub fn new(n_elements: usize, n_loc: usize, contact: &[ContactNode], depth: Option<i32>, first_multiplier: usize) -> CooLayout {
         let mut blocks = Vec::new();
         for (k, cn) in contact.iter().enumerate() {
             blocks.push((k, ContactBlock::Node));
@@ -122,7 +127,7 @@ impl CooLayout {
                 span
             })
             .collect();
-        CooLayout { n_loc, n_elements, contact, n_values: values, n_residual: residual }
+        CooLayout { first_multiplier, n_loc, n_elements, contact, n_values: values, n_residual: residual }
     }
 
     /// The elements' blocks, in order.
@@ -212,7 +217,7 @@ impl CooLayout {
         let mut v = Vec::with_capacity(self.n_values - self.element_len());
         for span in &self.contact {
             match span.block {
-                ContactBlock::Node => v.extend(node_block_bulk()),
+                ContactBlock::Node => v.extend(node_block_bulk(self.first_multiplier)),
                 ContactBlock::ForceBalance { depth_diagonal, .. } => {
                     v.extend([0.0; 8]);
                     v.push(if depth_diagonal { 1.0 } else { 0.0 });
@@ -242,7 +247,7 @@ impl CooLayout {
         let mut globals: Vec<i32> = Vec::new();
         let mut multipliers = Vec::new();
         for (k, spans) in self.contact_by_node() {
-            let roles = spans.iter().map(|s| s.block.roles(&disc.contact[k]));
+            let roles = spans.iter().map(|s| s.block.roles(&disc.contact[k], self.first_multiplier));
             let mut unknowns = Vec::new();
             for r in roles {
                 unknowns.extend(r.node);
@@ -298,9 +303,9 @@ impl ContactBlock {
         }
     }
 
-    fn roles(self, cn: &ContactNode) -> Roles {
+    fn roles(self, cn: &ContactNode, first_multiplier: usize) -> Roles {
         match self {
-            ContactBlock::Node => Roles { node: cn.dofs.to_vec(), multipliers: vec![cn.dofs[2], cn.dofs[3]], global: None },
+            ContactBlock::Node => Roles { node: cn.dofs.to_vec(), multipliers: cn.dofs[first_multiplier..].to_vec(), global: None },
             ContactBlock::ForceBalance { depth, .. } => Roles { node: Vec::new(), multipliers: Vec::new(), global: Some(depth) },
             ContactBlock::Drainage => Roles { node: drain(cn).to_vec(), multipliers: vec![drain(cn)[1]], global: None },
         }

@@ -31,7 +31,7 @@ mod petsc_adapter;
 
 pub use bdf2::Bdf2;
 pub use contact_rows::ContactState;
-pub use discretization::{ContactNode, Discretization, Frame};
+pub use discretization::{ContactNode, Discretization, Frame, SurfaceWeights};
 pub use element_loop::Targets;
 pub use layout::CooLayout;
 pub use petsc_adapter::Simulation;

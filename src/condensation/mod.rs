@@ -60,12 +60,13 @@ const COLUMN_BUDGET: usize = 1 << 30;
 /// A node whose block is A's but for its force columns (out of contact,
 /// λ = 0: its multiplier rows are the identity, no curvature): its λ is
 /// r_λ, and the force columns can move to the right-hand side.
-fn is_decoupled(d: &[i32; 4], b: &[f64; NODE_BLOCK]) -> bool {
-    let t = node_block_bulk();
+/// `dim` is the block's first multiplier slot (`ContactNode::dofs`).
+fn is_decoupled(d: &[i32; 4], b: &[f64; NODE_BLOCK], dim: usize) -> bool {
+    let t = node_block_bulk(dim);
     let present = |i: usize| d[i] != NONE;
     let e = |i: usize, j: usize| b[i * 4 + j] - t[i * 4 + j];
-    let multiplier_rows_as_a = (2..4).filter(|&i| present(i)).all(|i| (0..4).filter(|&j| present(j)).all(|j| e(i, j) == 0.0));
-    let no_curvature = (0..2).all(|i| (0..2).all(|j| !present(i) || !present(j) || e(i, j) == 0.0));
+    let multiplier_rows_as_a = (dim..4).filter(|&i| present(i)).all(|i| (0..4).filter(|&j| present(j)).all(|j| e(i, j) == 0.0));
+    let no_curvature = (0..dim).all(|i| (0..dim).all(|j| !present(i) || !present(j) || e(i, j) == 0.0));
     multiplier_rows_as_a && no_curvature
 }
 
@@ -99,6 +100,9 @@ pub struct ContactCondensation {
     /// Every contact node's unknowns, in the order of the gathered blocks
     /// (rank by rank, each rank's in node order).
     nodes: Vec<[i32; 4]>,
+    /// The dimension: the nodes' displacement slots, and their first
+    /// multiplier slot.
+    dim: usize,
     /// This rank's nodes in `nodes`, and its first owned unknown.
     owned_nodes: std::ops::Range<usize>,
     lo: usize,
@@ -179,7 +183,8 @@ impl ContactCondensation {
         }
         let gathered: Vec<i32> = nodes.iter().flatten().copied().filter(|&g| g != NONE).collect();
         let gather_pos = gathered.iter().enumerate().map(|(i, &g)| (g, i)).collect();
-        let column_row = nodes.iter().flat_map(|d| [d[0], d[1]]).filter(|&g| g != NONE).enumerate().map(|(i, g)| (g, i)).collect();
+        let dim = dofs.dim;
+        let column_row = nodes.iter().flat_map(|d| d[..dim].to_vec()).filter(|&g| g != NONE).enumerate().map(|(i, g)| (g, i)).collect();
         let blocks_owned = Vector::new_mpi(comm, owned_nodes.len() * NODE_BLOCK)?;
         let all: Vec<i32> = (0..(nodes.len() * NODE_BLOCK) as i32).collect();
         let blocks_scatter = Scatter::new(&blocks_owned, &all)?;
@@ -192,6 +197,7 @@ impl ContactCondensation {
         };
         let direct = LaggedSolver::new(comm, jacobian, "jacobian_")?;
         Ok(ContactCondensation {
+            dim,
             lo: dofs.rank_start[dofs.rank],
             scatter: Scatter::new(template, &gathered)?,
             gather_pos,
@@ -295,13 +301,13 @@ impl ContactCondensation {
     /// Split the nodes into the condensed set (`sigma`, `e_sigma`) and the
     /// ones whose block is A's but for the force column (`decoupled_owned`).
     fn classify(&mut self) {
-        let t = node_block_bulk();
+        let t = node_block_bulk(self.dim);
         let mut sigma = Vec::new();
         let mut entries = Vec::new(); // (node, dof slots, first position in sigma)
         self.decoupled_owned.clear();
         for (k, (d, b)) in self.nodes.iter().zip(&self.blocks).enumerate() {
             let present = |i: usize| d[i] != NONE;
-            if is_decoupled(d, b) {
+            if is_decoupled(d, b, self.dim) {
                 if self.owned_nodes.contains(&k) {
                     self.decoupled_owned.push(k);
                 }
@@ -431,8 +437,8 @@ impl ShellPreconditioner for ContactCondensation {
             let local = |g: i32| g as usize - self.lo;
             for &k in &self.decoupled_owned {
                 let (d, b) = (&self.nodes[k], &self.blocks[k]);
-                for i in (0..2).filter(|&i| d[i] != NONE) {
-                    for j in (2..4).filter(|&j| d[j] != NONE) {
+                for i in (0..self.dim).filter(|&i| d[i] != NONE) {
+                    for j in (self.dim..4).filter(|&j| d[j] != NONE) {
                         w[local(d[i])] -= b[i * 4 + j] * rr[local(d[j])];
                     }
                 }

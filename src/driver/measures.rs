@@ -70,6 +70,11 @@ pub struct ContactMeasures {
     pub a_right: f64,
     /// Sticking nodes (frictional contact only).
     pub n_stick: Option<f64>,
+    /// In 3D: F_z (N, the force on the indenter across z), the contact's
+    /// extent across z from the centre (m, the largest |z| of a node in
+    /// contact) and the area of the nodes in contact (m², Σ ∫ N dΓ; of the
+    /// modelled part: a quarter model's is a quarter of the whole).
+    pub three_d: Option<[f64; 3]>,
     /// The contact profile as CSV text (complete on rank 0).
     pub profile: String,
 }
@@ -82,6 +87,11 @@ impl ContactMeasures {
         if ind.is_frictional() {
             columns.add("n_stick");
         }
+        if ind.window_z.is_some() {
+            for c in ["F_z", "a_z", "contact_area"] {
+                columns.add(c);
+            }
+        }
     }
 
     pub fn measure(sim: &mut Simulation, u: &Vector, t: f64, dt: f64, ind: &IndenterSpec, world: &SimpleCommunicator) -> Result<ContactMeasures, Error> {
@@ -91,15 +101,14 @@ impl ContactMeasures {
         let circle = disc.circle_at(t, &values).expect("indenter scene");
         let c = circle.centre;
         let share = disc.contact_share(&states);
-        let mut total = [0.0; 4];
+        let mut total = [0.0; 6];
         world.all_reduce_into(&share.sums[..], &mut total[..], SystemOperation::sum());
-        let (mut gmin, mut gmax) = (0.0, 0.0);
+        let (mut gmin, mut gmax, mut zmax) = (0.0, 0.0, 0.0);
         world.all_reduce_into(&share.x_min, &mut gmin, SystemOperation::min());
         world.all_reduce_into(&share.x_max, &mut gmax, SystemOperation::max());
-        let load = crate::physics::contact::indenter_loads(
-            crate::physics::contact::indenter_force([[total[0], total[1], 0.0]]),
-            [ind.direction, 0.0],
-        );
+        world.all_reduce_into(&share.z_max, &mut zmax, SystemOperation::max());
+        let force = crate::physics::contact::indenter_force([[total[0], total[1], total[4]]]);
+        let load = crate::physics::contact::indenter_loads(force, [ind.direction, 0.0]);
         let (a_left, a_right) = if total[2] > 0.0 { (c[0] - gmin, gmax - c[0]) } else { (0.0, 0.0) };
 
         // profile: every contact node, gathered by its ordinal along the surface
@@ -108,13 +117,19 @@ impl ContactMeasures {
         world.all_reduce_into(&table[..], &mut full[..], SystemOperation::sum());
         // x and y are where the node is now; x_ref is where it sits in the
         // reference configuration, where linear theory applies its load
-        let mut profile = String::from("x,y,theta,lambda_n,contact_pressure,gap,active,shear_traction,stick,x_ref,force_x,force_y\n");
+        let three_d = ind.window_z.is_some();
+        let mut profile = String::from("x,y,theta,lambda_n,contact_pressure,gap,active,shear_traction,stick,x_ref,force_x,force_y");
+        profile.push_str(if three_d { ",z,z_ref,force_z\n" } else { "\n" });
         for r in full.chunks(PROFILE_VALUES) {
             let theta = circle.arc_angle([r[0], r[1]]);
             profile.push_str(&format!(
-                "{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{},{:.12e},{},{:.12e},{:.12e},{:.12e}\n",
+                "{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{},{:.12e},{},{:.12e},{:.12e},{:.12e}",
                 r[0], r[1], theta, r[2], r[3], r[4], r[5] as i32, r[6], r[7] as i32, r[8], r[9], r[10]
             ));
+            if three_d {
+                profile.push_str(&format!(",{:.12e},{:.12e},{:.12e}", r[11], r[12], r[13]));
+            }
+            profile.push('\n');
         }
         Ok(ContactMeasures {
             // prescribed, or the unknown under force control
@@ -126,6 +141,7 @@ impl ContactMeasures {
             a_left,
             a_right,
             n_stick: ind.is_frictional().then_some(total[3]),
+            three_d: three_d.then_some([force[2], if total[2] > 0.0 { zmax } else { 0.0 }, total[5]]),
             profile,
         })
     }
@@ -140,6 +156,11 @@ impl ContactMeasures {
         row.set("a_right", self.a_right);
         if let Some(n) = self.n_stick {
             row.set("n_stick", n);
+        }
+        if let Some([f_z, a_z, area]) = self.three_d {
+            row.set("F_z", f_z);
+            row.set("a_z", a_z);
+            row.set("contact_area", area);
         }
     }
 }

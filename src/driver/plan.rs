@@ -23,8 +23,13 @@ pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
     println!("material: {}", serde_json::to_string(&scene.material)?);
     println!("  diffusivity D = {:.6e} m^2/s", scene.material.diffusivity());
     println!(
-        "mesh: {} x {} = {} elements ({:?}), {} nodes, smallest element {:.4e} m",
-        disc.mesh.nx, disc.mesh.ny, u.elements, scene.mesh.elements, u.nodes, scene.mesh.h_min
+        "mesh: {}{} = {} elements ({:?}), {} nodes, smallest element {:.4e} m",
+        format_args!("{} x {}", disc.mesh.nx, disc.mesh.ny),
+        if disc.mesh.dim == 3 { format!(" x {}", disc.mesh.nz) } else { String::new() },
+        u.elements,
+        scene.mesh.elements,
+        u.nodes,
+        scene.mesh.h_min
     );
     if scene.mesh.refine_edges {
         println!(
@@ -92,12 +97,15 @@ pub fn plan(scene: &Scene, world: &SimpleCommunicator) -> Result<(), Error> {
     }
     if let Some(ind) = &scene.indenter {
         println!(
-            "indenter: R = {} m, {}, contact window x in [{:.4e}, {:.4e}] m, c_n = {:.4e} Pa",
+            "indenter: {}R = {} m, {}, contact window x in [{:.4e}, {:.4e}] m{}, c_n = {:.4e} {}",
+            if ind.shape == crate::scene::Shape::Sphere { "sphere, " } else { "" },
             ind.radius,
             if ind.is_frictional() { format!("Coulomb friction mu = {}", ind.friction) } else { "frictionless".into() },
             ind.window[0],
             ind.window[1],
-            ind.complementarity
+            ind.window_z.map(|w| format!(", z in [{:.4e}, {:.4e}] m", w[0], w[1])).unwrap_or_default(),
+            ind.complementarity,
+            if ind.window_z.is_some() { "Pa m" } else { "Pa" }
         );
         match &ind.force {
             Some(force) => println!("  force F_n(t): {:?} N/m (force control: the depth is an unknown)", force.points),

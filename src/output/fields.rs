@@ -50,8 +50,8 @@ pub struct FieldWriter {
     stress: Vector,
     stress_scatter: Scatter,
     entries: Vec<(f64, String)>,
-    /// ∫ N dΓ of each top-surface node column (contact pressure = λ / weight).
-    surface_weight: Vec<f64>,
+    /// ∫ N dΓ of each top-surface node (contact pressure = λ / weight).
+    surface_weight: crate::assembly::SurfaceWeights,
     /// The step whose pieces are written but not yet indexed.
     pending: Option<(f64, String)>,
 }
@@ -189,7 +189,7 @@ impl FieldWriter {
                         .gathered
                         .binary_search(&g)
                         .expect("contact dof gathered")];
-                    contact_pressure[i] = lambda / self.surface_weight[disc.mesh.node_ijk(node)[0]];
+                    contact_pressure[i] = lambda / self.surface_weight.of(&disc.mesh, node);
                 }
             }
         }

@@ -165,7 +165,8 @@
 //!   quickest diagnostic of active-set cycling; cap the iteration count.
 
 /// The indenter's shape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Shape {
     /// A cylinder with its axis along z: the circle of plane strain, and
     /// the same circle in every z-slice of a 3D scene. Its normal lies in
@@ -255,7 +256,7 @@ impl Indenter {
             Shape::Cylinder => {
                 let d = [x[0] - c[0], x[1] - c[1]];
                 let r = d[0].hypot(d[1]);
-                if !(r > 0.0) {
+                if r.is_nan() || r <= 0.0 {
                     return Frame { r, ..fallback };
                 }
                 let n = [d[0] / r, d[1] / r, 0.0];
@@ -273,7 +274,7 @@ impl Indenter {
             Shape::Sphere => {
                 let d = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
                 let r = d[0].hypot(d[1]).hypot(d[2]);
-                if !(r > 0.0) {
+                if r.is_nan() || r <= 0.0 {
                     return Frame { r, ..fallback };
                 }
                 let n = [d[0] / r, d[1] / r, d[2] / r];

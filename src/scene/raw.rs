@@ -35,6 +35,7 @@ pub struct Steady {
 #[serde(deny_unknown_fields)]
 pub struct Indenter {
     pub radius: N,
+    pub shape: Option<Spanned<String>>,
     pub depth: Option<Spanned<Vec<Pair>>>,
     pub force: Option<Spanned<Vec<Pair>>>,
     pub shear: Option<Spanned<Vec<Pair>>>,

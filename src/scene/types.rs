@@ -230,11 +230,15 @@ pub struct OutputSpec {
     pub probes: Vec<Probe>,
 }
 
-/// The rigid circular indenter acting on the top surface.
+/// The rigid indenter acting on the top surface.
 #[derive(Debug, Clone, Serialize)]
 pub struct IndenterSpec {
     /// R, m
     pub radius: f64,
+    /// A cylinder (axis along z: plane strain's circle, and in 3D the same
+    /// in every z-slice) or, in 3D, a sphere centred on z = 0.
+    #[serde(skip_serializing_if = "is_cylinder")]
+    pub shape: Shape,
     /// Indentation depth u_n(t), m (positive into the substrate): the
     /// centre is R - u_n above the undeformed surface. Under force control
     /// the constant 0 (the depth is then an unknown).
@@ -251,6 +255,10 @@ pub struct IndenterSpec {
     pub x0: f64,
     /// x-range of the surface nodes that carry contact unknowns, m.
     pub window: [f64; 2],
+    /// In 3D, their z-range, m (a sphere's contact reaches as far across
+    /// z as along x; a cylinder's spans the whole depth).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window_z: Option<[f64; 2]>,
     /// Complementarity constant c_n of the normal NCP (and c_t of the
     /// tangential one), Pa.
     pub complementarity: f64,
@@ -288,9 +296,19 @@ impl IndenterSpec {
         self.centre_at(t, top, self.depth.value(t))
     }
 
-    /// Centre at time t at indentation depth `depth` (m).
+    /// Centre at time t at indentation depth `depth` (m), in the x-y
+    /// plane (a sphere's is at z = 0).
     pub fn centre_at(&self, t: f64, top: f64, depth: f64) -> [f64; 2] {
         [self.x0 + self.direction * self.shear.value(t), top + self.radius - depth]
+    }
+
+    /// The contact geometry with its centre at `centre` (x, y).
+    pub fn geometry(&self, centre: [f64; 2]) -> crate::physics::contact::Indenter {
+        use crate::physics::contact::Indenter;
+        match self.shape {
+            Shape::Cylinder => Indenter::cylinder(self.radius, centre),
+            Shape::Sphere => Indenter::sphere(self.radius, [centre[0], centre[1], 0.0]),
+        }
     }
 
     /// The indenter's depth is an unknown: the scene prescribes its force.
@@ -303,6 +321,12 @@ impl IndenterSpec {
     pub fn is_frictional(&self) -> bool {
         self.friction > 0.0
     }
+}
+
+pub use crate::physics::contact::Shape;
+
+fn is_cylinder(s: &Shape) -> bool {
+    *s == Shape::Cylinder
 }
 
 /// How far from the indenter's centre the contact can reach at indentation

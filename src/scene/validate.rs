@@ -6,7 +6,7 @@ use toml::Spanned;
 
 use super::raw::{self, Pair};
 use super::{
-    contact_reach, Boundaries, ElementPair, FluidBc, IndenterSpec, Material, MeshSpec, OutputSpec, Probe, Program, ReferenceKind, Scene,
+    contact_reach, Boundaries, Shape, ElementPair, FluidBc, IndenterSpec, Material, MeshSpec, OutputSpec, Probe, Program, ReferenceKind, Scene,
     SceneError, Side, SideBc, SolidBc, Spacing, Stage, SteadySpec,
 };
 use crate::config::{show, Checker};
@@ -71,13 +71,21 @@ impl raw::Scene {
     }
 }
 
-/// What a 3D scene cannot have yet: the indenter (the sphere and its
-/// contact rows come next, issue 22), and with it steady sliding; and the
-/// refined bands along x, which follow a 2D contact's edges.
+/// What a 3D scene cannot have yet: friction (a sphere's needs two
+/// tangential multipliers), a sealed contact, steady sliding, and the
+/// refined bands along x, which follow a 2D contact's edges. A frictionless
+/// indenter works (depth or force control, holds, shear).
 fn three_d_limits(c: &Checker, scene: &raw::Scene) -> Result<(), SceneError> {
-    let not_yet = "is not available in a 3D scene yet (mesh.z given): 3D runs are the substrate alone (loads, plates, tractions, consolidation) until the sphere's contact lands";
+    let not_yet = "is not available in a 3D scene yet (mesh.z given): 3D contact is frictionless and transient for now (depth or force control, holds, shear)";
     if let Some(ind) = &scene.indenter {
-        return c.err("indenter", ind.radius.span(), not_yet.into());
+        for (key, v) in [("indenter.friction", &ind.friction), ("indenter.elastic_slip", &ind.elastic_slip), ("indenter.slip_tolerance", &ind.slip_tolerance)] {
+            if let Some(v) = v.as_ref().filter(|v| key != "indenter.friction" || *v.get_ref() != 0.0) {
+                return c.err(key, v.span(), not_yet.into());
+            }
+        }
+        if let Some(v) = ind.drainage.as_ref().filter(|v| v.get_ref() == "sealed") {
+            return c.err("indenter.drainage", v.span(), not_yet.into());
+        }
     }
     if let Some(st) = &scene.steady {
         return c.err("steady", st.velocity.span(), not_yet.into());
@@ -613,6 +621,14 @@ impl raw::Indenter {
     fn validate(&self, c: &Checker, material: &Material, mesh: &MeshSpec, boundary: &Boundaries, b: &raw::Boundary) -> Result<IndenterSpec, SceneError> {
         let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(k, v).map(|points| Program { points });
         let radius = c.number("indenter.radius", &self.radius, |r| r > 0.0, "> 0 (m)")?;
+        let shape = match &self.shape {
+            None => Shape::Cylinder,
+            Some(v) => match (c.choice("indenter.shape", v, &["cylinder", "sphere"])?, mesh.dim()) {
+                ("sphere", 2) => return c.err("indenter.shape", v.span(), "\"sphere\" is for a 3D scene (give mesh.z); plane strain's indenter is a cylinder".into()),
+                ("sphere", _) => Shape::Sphere,
+                _ => Shape::Cylinder,
+            },
+        };
         let (depth, force) = self.load(c)?;
         let shear = match &self.shear {
             None => Program::constant(0.0),
@@ -636,9 +652,23 @@ impl raw::Indenter {
             // the depth whose chord is the widest (drained) Hertz contact of
             // the largest force: a^2 = 2 R depth
             (Some(f), _) => {
-                let hertz = crate::analytic::Hertz { radius, shear_modulus: material.shear_modulus(), poisson: material.poisson_ratio() };
-                let a = hertz.half_width(f.points.iter().map(|p| p.1).fold(0.0, f64::max));
-                a * a / (2.0 * radius)
+                let (g, nu) = (material.shear_modulus(), material.poisson_ratio());
+                let largest = f.points.iter().map(|p| p.1).fold(0.0, f64::max);
+                match shape {
+                    Shape::Cylinder => {
+                        let hertz = crate::analytic::Hertz { radius, shear_modulus: g, poisson: nu };
+                        let a = hertz.half_width(largest);
+                        a * a / (2.0 * radius)
+                    }
+                    // the sphere's Hertz depth a^2 / R for the force on the
+                    // whole sphere: at most 4 times the force of a quarter
+                    // model, so this errs wide
+                    Shape::Sphere => {
+                        let e_star = 2.0 * g / (1.0 - nu);
+                        let a = (3.0 * 4.0 * largest * radius / (4.0 * e_star)).cbrt();
+                        a * a / radius
+                    }
+                }
             }
             (None, Some(v)) => {
                 let max_depth = depth.points.iter().map(|p| p.1).fold(0.0, f64::max);
@@ -651,21 +681,47 @@ impl raw::Indenter {
         };
         let (smin, smax) = shear.points.iter().fold((0.0f64, 0.0f64), |(a, b), p| (a.min(direction * p.1), b.max(direction * p.1)));
         let reach = contact_reach(radius, max_depth, mesh.h_min);
+        // a default window ends at a symmetry plane (a roller side): the
+        // indenter's other half is the mirror image
+        let roller = |s: &SideBc| s.solid == SolidBc::Roller;
         let window = match &self.window {
-            None => [x0 + smin - reach, x0 + smax + reach],
+            None => {
+                let lo = if roller(&boundary.left) { (x0 + smin - reach).max(mesh.x[0]) } else { x0 + smin - reach };
+                let hi = if roller(&boundary.right) { (x0 + smax + reach).min(mesh.x[1]) } else { x0 + smax + reach };
+                [lo, hi]
+            }
             Some(v) => c.interval("indenter.window", v, "m")?,
         };
         if window[0] < mesh.x[0] || window[1] > mesh.x[1] {
             let span = self.window.as_ref().map(|w| w.span()).unwrap_or(self.radius.span());
             return c.err("indenter.window", span, format!("[{}, {}] is not inside the mesh [{}, {}]: widen mesh.x or narrow the window", show(window[0]), show(window[1]), mesh.x[0], mesh.x[1]));
         }
+        // across z: a sphere (centred on z = 0) reaches as far as along x,
+        // clipped to the mesh (a half or quarter model starts at z = 0); a
+        // cylinder's contact spans the depth
+        let window_z = mesh.z.map(|z| match shape {
+            Shape::Sphere => [(-reach).max(z[0]), reach.min(z[1])],
+            Shape::Cylinder => z,
+        });
+        if let (Some(w), Some(z)) = (window_z, mesh.z) {
+            if w[0] >= w[1] {
+                return c.err("indenter.shape", self.radius.span(), format!("the sphere is centred on z = 0, outside the mesh's z range [{}, {}]: put z = 0 in it (a symmetry plane at z = 0 for a half model)", z[0], z[1]));
+            }
+        }
         if boundary.top.solid != SolidBc::Free {
             return c.err("boundary.top.solid", b.top.solid.span(), "must be \"free\" under an indenter (the contact forces act there)".into());
         }
-        let e_star = 2.0 * material.shear_modulus() / (1.0 - material.poisson_ratio());
+        // c_n g must be commensurate with the nodal forces the substrate
+        // needs to close a gap g (physics::contact's notes): in plane
+        // strain those are N/m and c_n = E* (Pa); in 3D they are N, the
+        // stiffness entries G times an element length, so c_n = E* h_min
+        // (Pa m). E* alone made Newton miss the contact set there (a 1000
+        // times too soft prediction at h_min = 1 mm: diverging hold steps).
+        let length = if mesh.dim() == 3 { mesh.h_min } else { 1.0 };
+        let e_star = 2.0 * material.shear_modulus() / (1.0 - material.poisson_ratio()) * length;
         let complementarity = match &self.complementarity {
             None => e_star,
-            Some(v) => c.number("indenter.complementarity", v, |x| x > 0.0, "> 0 (Pa; default 2G/(1-nu))")?,
+            Some(v) => c.number("indenter.complementarity", v, |x| x > 0.0, "> 0 (Pa; default 2G/(1-nu), in 3D times h_min: Pa m)")?,
         };
         let friction = match &self.friction {
             None => 0.0,
@@ -675,7 +731,7 @@ impl raw::Indenter {
         // without cuts where c_t = E* cycles
         let complementarity_tangential = match &self.complementarity_tangential {
             None => 0.1 * e_star,
-            Some(v) => c.number("indenter.complementarity_tangential", v, |x| x > 0.0, "> 0 (Pa; default 0.2G/(1-nu))")?,
+            Some(v) => c.number("indenter.complementarity_tangential", v, |x| x > 0.0, "> 0 (Pa; default 0.2G/(1-nu), in 3D times h_min: Pa m)")?,
         };
         let (elastic_slip, slip_tolerance) = self.stick(c, friction, mesh, window)?;
         let sealed = self.drainage(c, material, boundary)?;
@@ -693,6 +749,8 @@ impl raw::Indenter {
         }
         Ok(IndenterSpec {
             radius,
+            shape,
+            window_z,
             depth,
             force,
             shear,
