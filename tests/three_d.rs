@@ -399,3 +399,62 @@ fn a_sphere_gives_the_same_answer_on_one_and_two_ranks() {
     let end = one.last().unwrap();
     assert!(end["F_n"] > 0.0 && end["n_contact"] > 0.0, "{end:?}");
 }
+
+/// The exact force (N) on a rigid sphere of radius `r` pressed to depth
+/// `h` into an elastic half space (Segedin 1957; Hertz is its a << R
+/// limit): h = (a/2) ln((R + a)/(R - a)),
+/// F = (E*/2) [(a² + R²) ln((R + a)/(R - a)) - 2 a R], E* = 2G/(1 - ν).
+fn exact_sphere_force(g: f64, nu: f64, r: f64, h: f64) -> f64 {
+    let e_star = 2.0 * g / (1.0 - nu);
+    let depth = |a: f64| 0.5 * a * ((r + a) / (r - a)).ln();
+    let (mut lo, mut hi) = (0.0, 0.99 * r);
+    for _ in 0..200 {
+        let a = 0.5 * (lo + hi);
+        if depth(a) < h {
+            lo = a;
+        } else {
+            hi = a;
+        }
+    }
+    let a = 0.5 * (lo + hi);
+    0.5 * e_star * ((a * a + r * r) * ((r + a) / (r - a)).ln() - 2.0 * a * r)
+}
+
+#[test]
+fn an_elastic_sphere_on_a_growing_block_tends_to_the_exact_force() {
+    // configs/hertz_sphere.toml at nu = 0.45 (where the radial
+    // displacement that the linear theory leaves out of the gap is small,
+    // VERIFICATION.md "A sphere on a block") on blocks of 11 a and 22 a:
+    // the block stiffens the contact at first order in a/L, so the
+    // extrapolation 2 F(22a) - F(11a) estimates the half space. Measured
+    // at nu = 0.28 that two-block estimate is within 0.4 % of the
+    // four-block one, and at nu = 0.45 the four-block limit is within
+    // 0.35 % of the exact force: 1.5 % bounds both with room, and a
+    // wrong weight, a missing quarter or a gap error shows at 10 % or more
+    let base = config("hertz_sphere.toml").replace("poisson_ratio = 0.28", "poisson_ratio = 0.45");
+    let block = |l: f64| {
+        let s = edit(&base, "x = [0.0, 0.24]", &format!("x = [0.0, {l}]"));
+        let s = edit(&s, "y = [-0.24, 0.0]", &format!("y = [-{l}, 0.0]"));
+        let s = edit(&s, "z = [0.0, 0.24]", &format!("z = [0.0, {l}]"));
+        history(&run_scene(&format!("hertz_{l}"), &s, 1, &[])).pop().unwrap()
+    };
+    let (small, large) = (block(0.06), block(0.12));
+    let exact = exact_sphere_force(27.9e3, 0.45, 0.03, 1.0e-3) / 4.0;
+    let estimate = 2.0 * large["F_n"] - small["F_n"];
+    eprintln!("F_n: {} (11 a), {} (22 a), extrapolated {estimate}, exact {exact}", small["F_n"], large["F_n"]);
+    assert!(small["F_n"] > large["F_n"] && large["F_n"] > exact, "the block stiffens the contact");
+    assert!((estimate - exact).abs() < 0.015 * exact, "extrapolated {estimate} against the exact {exact}");
+    // the contact radius, measured as the outermost node in contact (at
+    // its current position), is within one node spacing (0.5 mm) of the
+    // exact a
+    let r = 0.03f64;
+    let a = {
+        let (mut lo, mut hi) = (0.0, 0.99 * r);
+        for _ in 0..200 {
+            let m = 0.5 * (lo + hi);
+            if 0.5 * m * ((r + m) / (r - m)).ln() < 1.0e-3 { lo = m } else { hi = m }
+        }
+        lo
+    };
+    assert!((a - large["a_right"]).abs() < 0.5e-3, "a_right = {} against a = {a}", large["a_right"]);
+}
