@@ -261,6 +261,9 @@ fn what_3d_cannot_do_yet_and_bad_3d_input_are_refused() {
     // tangential multipliers), and a sphere in plane strain
     let indent = extruded(&config("indent_elastic.toml"), 0.01);
     refused("friction_in_3d", &indent.replace("radius = 0.03", "radius = 0.03\nfriction = 0.1"), "indenter.friction");
+    // a symmetry plane across the sliding direction
+    let sliding = config("hertz_sphere.toml").replace("depth = [[0.0, 0.0], [1.0, 1.0e-3]]", "depth = [[0.0, 0.0], [1.0, 1.0e-3]]\nshear = [[0.0, 0.0], [1.0, 0.0], [2.0, 1.0e-3]]");
+    refused("slide_across_a_symmetry_plane", &sliding, "boundary.left.solid");
     refused("sphere_in_2d", &config("indent_elastic.toml").replace("radius = 0.03", "radius = 0.03\nshape = \"sphere\""), "indenter.shape");
 }
 

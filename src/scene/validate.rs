@@ -686,9 +686,18 @@ impl raw::Indenter {
         let roller = |s: &SideBc| s.solid == SolidBc::Roller;
         let window = match &self.window {
             None => {
-                let lo = if roller(&boundary.left) { (x0 + smin - reach).max(mesh.x[0]) } else { x0 + smin - reach };
-                let hi = if roller(&boundary.right) { (x0 + smax + reach).min(mesh.x[1]) } else { x0 + smax + reach };
-                [lo, hi]
+                let (lo, hi) = (x0 + smin - reach, x0 + smax + reach);
+                // a plane x = const is a mirror only if nothing moves
+                // across it: a sliding indenter's image would slide the
+                // other way
+                let sliding = smin != 0.0 || smax != 0.0;
+                for (side, key, reached) in [(&boundary.left, "boundary.left.solid", lo < mesh.x[0]), (&boundary.right, "boundary.right.solid", hi > mesh.x[1])] {
+                    if reached && roller(side) && sliding {
+                        let span = if key == "boundary.left.solid" { b.left.solid.span() } else { b.right.solid.span() };
+                        return c.err(key, span, "is a roller that the sliding indenter's contact reaches: a plane x = const cannot be a symmetry plane when the indenter slides along x (model the whole width in x, or a half model z >= 0)".into());
+                    }
+                }
+                [if roller(&boundary.left) { lo.max(mesh.x[0]) } else { lo }, if roller(&boundary.right) { hi.min(mesh.x[1]) } else { hi }]
             }
             Some(v) => c.interval("indenter.window", v, "m")?,
         };
