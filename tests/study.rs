@@ -145,7 +145,7 @@ fn a_curve_output_is_compared_point_by_point_with_its_richardson_curve() {
     // value at the last step by t = 1 s (study.csv prints it with 9
     // significant digits: 1e-8 covers the rounding)
     let near = hist.iter().min_by(|a, b| (a["time"] - 20.4).abs().total_cmp(&(b["time"] - 20.4).abs())).unwrap()["p_centre"];
-    let start = hist.iter().filter(|r| r["time"] <= 1.0 + 1e-12).next_back().unwrap()["p_centre"];
+    let start = hist.iter().rfind(|r| r["time"] <= 1.0 + 1e-12).unwrap()["p_centre"];
     let ratio = num(&table[2], "ratio:p_centre");
     assert!((ratio - near / start).abs() <= 1e-8 * ratio, "ratio {ratio} against {}", near / start);
 }

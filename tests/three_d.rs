@@ -292,21 +292,23 @@ fn a_cylinder_on_a_3d_slab_is_the_plane_indentation() {
     let flat = history(&run_scene("cyl_2d", &plane, 1, &[]));
     let slab = history(&run_scene("cyl_3d", &extruded(&plane, depth), 1, &[]));
     let atol = 1e-9 * GEL_SHEAR_MODULUS * INDENTER_RADIUS * INDENTER_RADIUS / depth;
-    let per_depth: Vec<Row> = slab.iter().map(|r| {
-        let mut r = r.clone();
-        r.insert("F_n".into(), r["F_n"] / depth);
-        r
-    }).collect();
-    let columns: Vec<(&str, f64)> = ["F_n", "a_left", "a_right", "p_max", "p_min"]
+    // F_n per unit depth, and the contact set per row of surface nodes:
+    // across z the slab has 2 order + 1 = 3 rows per plane node, each the
+    // plane's contact set up to its edge nodes (whose label round-off
+    // picks, as between any two runs: assert_same_contact_run)
+    let per_depth: Vec<Row> = slab
         .iter()
-        .map(|&c| (c, newton_tolerance(c, atol, GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING)))
+        .map(|r| {
+            let mut r = r.clone();
+            r.insert("F_n".into(), r["F_n"] / depth);
+            r.insert("n_contact".into(), r["n_contact"] / 3.0);
+            r
+        })
         .collect();
-    assert_histories_agree("cylinder: 3D slab against 2D", &per_depth, &flat, &columns);
-    // across z the slab has 2 order + 1 = 3 rows of surface nodes per
-    // plane node: the contact set is the plane's in each
-    for (a, b) in slab.iter().zip(&flat) {
-        assert_eq!(a["n_contact"], 3.0 * b["n_contact"], "step {}", a["step"]);
-        assert!(a["F_z"].abs() <= NEWTON_BOUND * atol * depth, "F_z = {}", a["F_z"]);
+    assert_same_contact_run("cylinder: 3D slab against 2D", &per_depth, &flat, &["F_n", "p_max", "p_min"], atol, GEL_SHEAR_MODULUS, SMALL_MESH_NODE_SPACING);
+    // no force across z: it is the residual's, below Newton's bound in N
+    for r in &slab {
+        assert!(r["F_z"].abs() <= NEWTON_BOUND * atol * depth, "F_z = {}", r["F_z"]);
     }
 }
 
@@ -403,26 +405,6 @@ fn a_sphere_gives_the_same_answer_on_one_and_two_ranks() {
     assert!(end["F_n"] > 0.0 && end["n_contact"] > 0.0, "{end:?}");
 }
 
-/// The exact force (N) on a rigid sphere of radius `r` pressed to depth
-/// `h` into an elastic half space (Segedin 1957; Hertz is its a << R
-/// limit): h = (a/2) ln((R + a)/(R - a)),
-/// F = (E*/2) [(a² + R²) ln((R + a)/(R - a)) - 2 a R], E* = 2G/(1 - ν).
-fn exact_sphere_force(g: f64, nu: f64, r: f64, h: f64) -> f64 {
-    let e_star = 2.0 * g / (1.0 - nu);
-    let depth = |a: f64| 0.5 * a * ((r + a) / (r - a)).ln();
-    let (mut lo, mut hi) = (0.0, 0.99 * r);
-    for _ in 0..200 {
-        let a = 0.5 * (lo + hi);
-        if depth(a) < h {
-            lo = a;
-        } else {
-            hi = a;
-        }
-    }
-    let a = 0.5 * (lo + hi);
-    0.5 * e_star * ((a * a + r * r) * ((r + a) / (r - a)).ln() - 2.0 * a * r)
-}
-
 #[test]
 fn an_elastic_sphere_on_a_growing_block_tends_to_the_exact_force() {
     // configs/hertz_sphere.toml at nu = 0.45 (where the radial
@@ -442,7 +424,10 @@ fn an_elastic_sphere_on_a_growing_block_tends_to_the_exact_force() {
         history(&run_scene(&format!("hertz_{l}"), &s, 1, &[])).pop().unwrap()
     };
     let (small, large) = (block(0.06), block(0.12));
-    let exact = exact_sphere_force(27.9e3, 0.45, 0.03, 1.0e-3) / 4.0;
+    // the exact rigid sphere (Segedin 1957, src/analytic/hertz.rs), a
+    // quarter of it
+    let sphere = porocontact::analytic::HertzSphere { radius: 0.03, shear_modulus: 27.9e3, poisson: 0.45 };
+    let exact = sphere.exact_force(1.0e-3) / 4.0;
     let estimate = 2.0 * large["F_n"] - small["F_n"];
     eprintln!("F_n: {} (11 a), {} (22 a), extrapolated {estimate}, exact {exact}", small["F_n"], large["F_n"]);
     assert!(small["F_n"] > large["F_n"] && large["F_n"] > exact, "the block stiffens the contact");
@@ -450,14 +435,6 @@ fn an_elastic_sphere_on_a_growing_block_tends_to_the_exact_force() {
     // the contact radius, measured as the outermost node in contact (at
     // its current position), is within one node spacing (0.5 mm) of the
     // exact a
-    let r = 0.03f64;
-    let a = {
-        let (mut lo, mut hi) = (0.0, 0.99 * r);
-        for _ in 0..200 {
-            let m = 0.5 * (lo + hi);
-            if 0.5 * m * ((r + m) / (r - m)).ln() < 1.0e-3 { lo = m } else { hi = m }
-        }
-        lo
-    };
+    let a = sphere.exact_contact_radius(1.0e-3);
     assert!((a - large["a_right"]).abs() < 0.5e-3, "a_right = {} against a = {a}", large["a_right"]);
 }

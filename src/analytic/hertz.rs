@@ -110,6 +110,32 @@ impl HertzSphere {
     pub fn contact_radius_for_force(&self, force: f64) -> f64 {
         (3.0 * force * self.radius / (4.0 * self.contact_modulus())).cbrt()
     }
+
+    /// The exact contact radius (m) at depth `h` of the sphere itself, not
+    /// its paraboloid (Segedin 1957; Johnson 1985, §5.3):
+    /// `h = (a/2) ln((R + a)/(R - a))`, solved by bisection (the depth
+    /// grows with a on [0, R)).
+    pub fn exact_contact_radius(&self, depth: f64) -> f64 {
+        let r = self.radius;
+        let (mut lo, mut hi) = (0.0, r);
+        for _ in 0..200 {
+            let a = 0.5 * (lo + hi);
+            if 0.5 * a * ((r + a) / (r - a)).ln() < depth {
+                lo = a;
+            } else {
+                hi = a;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// The exact force (N) at depth `h` of the sphere itself:
+    /// `F = (E*/2) [(a² + R²) ln((R + a)/(R - a)) - 2 a R]` with
+    /// `exact_contact_radius`. Hertz's `force` is its a << R limit.
+    pub fn exact_force(&self, depth: f64) -> f64 {
+        let (r, a) = (self.radius, self.exact_contact_radius(depth));
+        0.5 * self.contact_modulus() * ((a * a + r * r) * ((r + a) / (r - a)).ln() - 2.0 * a * r)
+    }
 }
 
 #[cfg(test)]
@@ -125,6 +151,20 @@ mod tests {
             assert!((a - s.contact_radius(h)).abs() < 1e-14 * a);
         }
         assert!((s.contact_modulus() - 77500.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_exact_sphere_tends_to_hertz_for_a_shallow_indentation() {
+        // the exact law's expansion: h = a²/R (1 + a²/(3R²) + ...) and
+        // F = F_Hertz (1 - O(a²/R²)); at h/R = 1e-6 the corrections are
+        // 1e-6 relative, at h/R = 1/30 the force is 0.33 % below Hertz
+        // (VERIFICATION.md, "A sphere on a block")
+        let s = HertzSphere { radius: 0.03, shear_modulus: 27.9e3, poisson: 0.28 };
+        let h = 3e-8;
+        assert!((s.exact_contact_radius(h) / s.contact_radius(h) - 1.0).abs() < 1e-5);
+        assert!((s.exact_force(h) / s.force(h) - 1.0).abs() < 1e-5);
+        let ratio = s.exact_force(1e-3) / s.force(1e-3);
+        assert!(ratio < 1.0 && ratio > 0.99, "{ratio}");
     }
     use super::*;
     use crate::analytic::test_util::{assert_close, simpson};

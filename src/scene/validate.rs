@@ -621,14 +621,7 @@ impl raw::Indenter {
     fn validate(&self, c: &Checker, material: &Material, mesh: &MeshSpec, boundary: &Boundaries, b: &raw::Boundary) -> Result<IndenterSpec, SceneError> {
         let program = |k: &str, v: &Spanned<Vec<Pair>>| c.points(k, v).map(|points| Program { points });
         let radius = c.number("indenter.radius", &self.radius, |r| r > 0.0, "> 0 (m)")?;
-        let shape = match &self.shape {
-            None => Shape::Cylinder,
-            Some(v) => match (c.choice("indenter.shape", v, &["cylinder", "sphere"])?, mesh.dim()) {
-                ("sphere", 2) => return c.err("indenter.shape", v.span(), "\"sphere\" is for a 3D scene (give mesh.z); plane strain's indenter is a cylinder".into()),
-                ("sphere", _) => Shape::Sphere,
-                _ => Shape::Cylinder,
-            },
-        };
+        let shape = self.shape(c, mesh)?;
         let (depth, force) = self.load(c)?;
         let shear = match &self.shear {
             None => Program::constant(0.0),
@@ -648,75 +641,11 @@ impl raw::Indenter {
             None => 0.0,
             Some(v) => c.number("indenter.x0", v, |x| x >= mesh.x[0] && x <= mesh.x[1], &format!("in [{}, {}] (inside the mesh)", mesh.x[0], mesh.x[1]))?,
         };
-        let max_depth = match (&force, &self.depth) {
-            // the depth whose chord is the widest (drained) Hertz contact of
-            // the largest force: a^2 = 2 R depth
-            (Some(f), _) => {
-                let (g, nu) = (material.shear_modulus(), material.poisson_ratio());
-                let largest = f.points.iter().map(|p| p.1).fold(0.0, f64::max);
-                match shape {
-                    Shape::Cylinder => {
-                        let hertz = crate::analytic::Hertz { radius, shear_modulus: g, poisson: nu };
-                        let a = hertz.half_width(largest);
-                        a * a / (2.0 * radius)
-                    }
-                    // the sphere's Hertz depth a^2 / R for the force on the
-                    // whole sphere: at most 4 times the force of a quarter
-                    // model, so this errs wide
-                    Shape::Sphere => {
-                        let e_star = 2.0 * g / (1.0 - nu);
-                        let a = (3.0 * 4.0 * largest * radius / (4.0 * e_star)).cbrt();
-                        a * a / radius
-                    }
-                }
-            }
-            (None, Some(v)) => {
-                let max_depth = depth.points.iter().map(|p| p.1).fold(0.0, f64::max);
-                if max_depth >= radius {
-                    return c.err("indenter.depth", v.span(), format!("reaches {max_depth} m: must stay below the radius {radius} m"));
-                }
-                max_depth
-            }
-            (None, None) => unreachable!("load() gives one of them"),
-        };
+        let max_depth = self.max_depth(c, shape, radius, material, &depth, force.as_ref())?;
         let (smin, smax) = shear.points.iter().fold((0.0f64, 0.0f64), |(a, b), p| (a.min(direction * p.1), b.max(direction * p.1)));
         let reach = contact_reach(radius, max_depth, mesh.h_min);
-        // a default window ends at a symmetry plane (a roller side): the
-        // indenter's other half is the mirror image
-        let roller = |s: &SideBc| s.solid == SolidBc::Roller;
-        let window = match &self.window {
-            None => {
-                let (lo, hi) = (x0 + smin - reach, x0 + smax + reach);
-                // a plane x = const is a mirror only if nothing moves
-                // across it: a sliding indenter's image would slide the
-                // other way
-                let sliding = smin != 0.0 || smax != 0.0;
-                for (side, key, reached) in [(&boundary.left, "boundary.left.solid", lo < mesh.x[0]), (&boundary.right, "boundary.right.solid", hi > mesh.x[1])] {
-                    if reached && roller(side) && sliding {
-                        let span = if key == "boundary.left.solid" { b.left.solid.span() } else { b.right.solid.span() };
-                        return c.err(key, span, "is a roller that the sliding indenter's contact reaches: a plane x = const cannot be a symmetry plane when the indenter slides along x (model the whole width in x, or a half model z >= 0)".into());
-                    }
-                }
-                [if roller(&boundary.left) { lo.max(mesh.x[0]) } else { lo }, if roller(&boundary.right) { hi.min(mesh.x[1]) } else { hi }]
-            }
-            Some(v) => c.interval("indenter.window", v, "m")?,
-        };
-        if window[0] < mesh.x[0] || window[1] > mesh.x[1] {
-            let span = self.window.as_ref().map(|w| w.span()).unwrap_or(self.radius.span());
-            return c.err("indenter.window", span, format!("[{}, {}] is not inside the mesh [{}, {}]: widen mesh.x or narrow the window", show(window[0]), show(window[1]), mesh.x[0], mesh.x[1]));
-        }
-        // across z: a sphere (centred on z = 0) reaches as far as along x,
-        // clipped to the mesh (a half or quarter model starts at z = 0); a
-        // cylinder's contact spans the depth
-        let window_z = mesh.z.map(|z| match shape {
-            Shape::Sphere => [(-reach).max(z[0]), reach.min(z[1])],
-            Shape::Cylinder => z,
-        });
-        if let (Some(w), Some(z)) = (window_z, mesh.z) {
-            if w[0] >= w[1] {
-                return c.err("indenter.shape", self.radius.span(), format!("the sphere is centred on z = 0, outside the mesh's z range [{}, {}]: put z = 0 in it (a symmetry plane at z = 0 for a half model)", z[0], z[1]));
-            }
-        }
+        let sliding = smin != 0.0 || smax != 0.0;
+        let (window, window_z) = self.windows(c, shape, mesh, boundary, b, [x0 + smin - reach, x0 + smax + reach], reach, sliding)?;
         if boundary.top.solid != SolidBc::Free {
             return c.err("boundary.top.solid", b.top.solid.span(), "must be \"free\" under an indenter (the contact forces act there)".into());
         }
@@ -776,6 +705,89 @@ impl raw::Indenter {
             steady_tolerance,
             stop_at_steady,
         })
+    }
+
+    /// `shape`: a cylinder (the default) or, in 3D, a sphere.
+    fn shape(&self, c: &Checker, mesh: &MeshSpec) -> Result<Shape, SceneError> {
+        let Some(v) = &self.shape else { return Ok(Shape::Cylinder) };
+        match (c.choice("indenter.shape", v, &["cylinder", "sphere"])?, mesh.dim()) {
+            ("sphere", 2) => c.err("indenter.shape", v.span(), "\"sphere\" is for a 3D scene (give mesh.z); plane strain's indenter is a cylinder".into()),
+            ("sphere", _) => Ok(Shape::Sphere),
+            _ => Ok(Shape::Cylinder),
+        }
+    }
+
+    /// The largest depth the program reaches (under force control, the
+    /// depth of the drained Hertz contact of the largest force): what the
+    /// contact window is sized by.
+    fn max_depth(&self, c: &Checker, shape: Shape, radius: f64, material: &Material, depth: &Program, force: Option<&Program>) -> Result<f64, SceneError> {
+        let (g, poisson) = (material.shear_modulus(), material.poisson_ratio());
+        match (force, &self.depth) {
+            (Some(f), _) => {
+                let largest = f.points.iter().map(|p| p.1).fold(0.0, f64::max);
+                Ok(match shape {
+                    // the depth whose chord is the widest contact: a^2 = 2 R depth
+                    Shape::Cylinder => {
+                        let a = crate::analytic::Hertz { radius, shear_modulus: g, poisson }.half_width(largest);
+                        a * a / (2.0 * radius)
+                    }
+                    // a^2 / R for the force on the whole sphere: at most 4
+                    // times the force of a quarter model, so this errs wide
+                    Shape::Sphere => {
+                        let a = crate::analytic::HertzSphere { radius, shear_modulus: g, poisson }.contact_radius_for_force(4.0 * largest);
+                        a * a / radius
+                    }
+                })
+            }
+            (None, Some(v)) => {
+                let max_depth = depth.points.iter().map(|p| p.1).fold(0.0, f64::max);
+                if max_depth >= radius {
+                    return c.err("indenter.depth", v.span(), format!("reaches {max_depth} m: must stay below the radius {radius} m"));
+                }
+                Ok(max_depth)
+            }
+            (None, None) => unreachable!("load() gives one of them"),
+        }
+    }
+
+    /// The contact window along x (`reached`: where the indenter's path
+    /// and `reach` take the contact) and, in 3D, across z. A default
+    /// window ends at a symmetry plane (a roller side), where the
+    /// indenter's other half is the mirror image, unless the indenter is
+    /// `sliding`: a plane x = const is a mirror only if nothing moves
+    /// across it (a sliding indenter's image would slide the other way).
+    #[allow(clippy::too_many_arguments)]
+    fn windows(&self, c: &Checker, shape: Shape, mesh: &MeshSpec, boundary: &Boundaries, b: &raw::Boundary, reached: [f64; 2], reach: f64, sliding: bool) -> Result<([f64; 2], Option<[f64; 2]>), SceneError> {
+        let roller = |s: &SideBc| s.solid == SolidBc::Roller;
+        let window = match &self.window {
+            None => {
+                let [lo, hi] = reached;
+                for (side, key, span, over) in [(&boundary.left, "boundary.left.solid", b.left.solid.span(), lo < mesh.x[0]), (&boundary.right, "boundary.right.solid", b.right.solid.span(), hi > mesh.x[1])] {
+                    if over && roller(side) && sliding {
+                        return c.err(key, span, "is a roller that the sliding indenter's contact reaches: a plane x = const cannot be a symmetry plane when the indenter slides along x (model the whole width in x, or a half model z >= 0)".into());
+                    }
+                }
+                [if roller(&boundary.left) { lo.max(mesh.x[0]) } else { lo }, if roller(&boundary.right) { hi.min(mesh.x[1]) } else { hi }]
+            }
+            Some(v) => c.interval("indenter.window", v, "m")?,
+        };
+        if window[0] < mesh.x[0] || window[1] > mesh.x[1] {
+            let span = self.window.as_ref().map(|w| w.span()).unwrap_or(self.radius.span());
+            return c.err("indenter.window", span, format!("[{}, {}] is not inside the mesh [{}, {}]: widen mesh.x or narrow the window", show(window[0]), show(window[1]), mesh.x[0], mesh.x[1]));
+        }
+        // across z: a sphere (centred on z = 0) reaches as far as along x,
+        // clipped to the mesh (a half or quarter model starts at z = 0); a
+        // cylinder's contact spans the depth
+        let window_z = mesh.z.map(|z| match shape {
+            Shape::Sphere => [(-reach).max(z[0]), reach.min(z[1])],
+            Shape::Cylinder => z,
+        });
+        if let (Some(w), Some(z)) = (window_z, mesh.z) {
+            if w[0] >= w[1] {
+                return c.err("indenter.shape", self.radius.span(), format!("the sphere is centred on z = 0, outside the mesh's z range [{}, {}]: put z = 0 in it (a symmetry plane at z = 0 for a half model)", z[0], z[1]));
+            }
+        }
+        Ok((window, window_z))
     }
 
     /// The stick: exact (neither key), or ABAQUS's elastic slip given as a
